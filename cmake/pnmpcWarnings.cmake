@@ -1,0 +1,25 @@
+# Warning, optimisation and sanitizer flags for pnmpc's own tests, benchmarks and examples.
+# They are never put on the exported INTERFACE targets: a consumer chooses its own flags.
+add_library(pnmpc_dev_flags INTERFACE)
+target_compile_options(pnmpc_dev_flags INTERFACE -Wall -Wextra -Wpedantic)
+if(PNMPC_WERROR)
+  target_compile_options(pnmpc_dev_flags INTERFACE -Werror)
+endif()
+if(PNMPC_NATIVE)
+  target_compile_options(pnmpc_dev_flags INTERFACE -march=native)
+endif()
+if(PNMPC_SANITIZE)
+  target_compile_options(pnmpc_dev_flags INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(pnmpc_dev_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+# pnmpc_add_subdirs(<dir>...): add each listed subdirectory that has a CMakeLists.txt, so that
+# each area (model, qp, perception, ...) owns its own list of targets.
+function(pnmpc_add_subdirs)
+  foreach(dir ${ARGN})
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+endfunction()
