@@ -2,6 +2,14 @@
 # They are never put on the exported INTERFACE targets: a consumer chooses its own flags.
 add_library(pnmpc_dev_flags INTERFACE)
 target_compile_options(pnmpc_dev_flags INTERFACE -Wall -Wextra -Wpedantic)
+# GCC 12 reports (maybe-)uninitialized, array-bounds and stringop-overread inside its own
+# AVX-512 intrinsics when Eigen 3.4's packet kernels for small fixed sizes are inlined with
+# -march=native, on branches that never run (GCC bugs 105593, 106199). They are not in our code;
+# the sanitizer build checks what they would have.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(pnmpc_dev_flags INTERFACE -Wno-maybe-uninitialized -Wno-uninitialized
+                         -Wno-array-bounds -Wno-stringop-overread -Wno-stringop-overflow)
+endif()
 if(PNMPC_WERROR)
   target_compile_options(pnmpc_dev_flags INTERFACE -Werror)
 endif()

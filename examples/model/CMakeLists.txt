@@ -1,0 +1,1 @@
+pnmpc_add_example(pnmpc-model-demo SOURCES model_demo.cpp)

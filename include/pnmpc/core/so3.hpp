@@ -1,0 +1,83 @@
+// Rotation helpers on unit quaternions stored as Eigen 4-vectors [w x y z] (Hamilton convention,
+// q rotates body to world). The tangent perturbation is body-frame: q <- q ⊗ Exp(dtheta).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace pnmpc {
+
+using Quat = Eigen::Matrix<double, 4, 1>;  ///< [w x y z]
+
+/// [v]x such that skew(v) * w = v.cross(w).
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) noexcept {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
+}
+
+/// Hamilton product a ⊗ b.
+inline Quat quatMultiply(const Quat& a, const Quat& b) noexcept {
+  Quat c;
+  c(0) = a(0) * b(0) - a.tail<3>().dot(b.tail<3>());
+  c.tail<3>() = a(0) * b.tail<3>() + b(0) * a.tail<3>() + a.tail<3>().cross(b.tail<3>());
+  return c;
+}
+
+inline Quat quatConjugate(const Quat& q) noexcept {
+  Quat c;
+  c << q(0), -q(1), -q(2), -q(3);
+  return c;
+}
+
+inline Quat quatIdentity() noexcept { return Quat(1.0, 0.0, 0.0, 0.0); }
+
+/// R(q) written as the homogeneous quadratic (w² - |v|²) I + 2 v vᵀ + 2 w [v]x, so it is also
+/// defined (and smooth) slightly off the unit sphere, as an integrator's stages need.
+inline Eigen::Matrix3d quatToRotation(const Quat& q) noexcept {
+  const double w = q(0);
+  const Eigen::Vector3d v = q.tail<3>();
+  return (w * w - v.squaredNorm()) * Eigen::Matrix3d::Identity() + 2.0 * v * v.transpose() +
+         2.0 * w * skew(v);
+}
+
+/// Exp: R^3 -> S^3, the unit quaternion of the rotation vector theta.
+inline Quat quatExp(const Eigen::Vector3d& theta) noexcept {
+  const double angle = theta.norm();
+  Quat q;
+  if (angle < 1e-8) {
+    q << 1.0 - angle * angle / 8.0, 0.5 * theta;
+  } else {
+    q << std::cos(0.5 * angle), std::sin(0.5 * angle) / angle * theta;
+  }
+  return q;
+}
+
+/// Log: S^3 -> R^3 with the shortest rotation (q and -q give the same result).
+inline Eigen::Vector3d quatLog(const Quat& q_in) noexcept {
+  const Quat q = q_in(0) < 0.0 ? Quat(-q_in) : q_in;
+  const double vn = q.tail<3>().norm();
+  if (vn < 1e-8) return (2.0 / q(0)) * q.tail<3>();
+  return (2.0 * std::atan2(vn, q(0)) / vn) * q.tail<3>();
+}
+
+/// Inverse of the right Jacobian of SO(3): dLog(R Exp(d))/dd at d = 0 for theta = Log(R).
+inline Eigen::Matrix3d rightJacobianInverse(const Eigen::Vector3d& theta) noexcept {
+  const double a = theta.norm();
+  const Eigen::Matrix3d S = skew(theta);
+  if (a < 1e-6) return Eigen::Matrix3d::Identity() + 0.5 * S + (1.0 / 12.0) * S * S;
+  const double c = 1.0 / (a * a) - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
+  return Eigen::Matrix3d::Identity() + 0.5 * S + c * S * S;
+}
+
+/// Right Jacobian of SO(3): Exp(theta + d) ≈ Exp(theta) Exp(Jr(theta) d).
+inline Eigen::Matrix3d rightJacobian(const Eigen::Vector3d& theta) noexcept {
+  const double a = theta.norm();
+  const Eigen::Matrix3d S = skew(theta);
+  if (a < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * S + (1.0 / 6.0) * S * S;
+  return Eigen::Matrix3d::Identity() - (1.0 - std::cos(a)) / (a * a) * S +
+         (a - std::sin(a)) / (a * a * a) * S * S;
+}
+
+}  // namespace pnmpc

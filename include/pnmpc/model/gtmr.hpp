@@ -1,0 +1,309 @@
+// The generically tilted multirotor (GTMR), paper Sec. II-A, eqs. (1)-(3).
+//
+// Stored state x = [p q v omega gamma] (13 + n numbers; q = [w x y z] body to world, omega in
+// the body frame, gamma the n rotor thrusts); tangent deltas dx = [dp dtheta dv domega dgamma]
+// (12 + n) with q <- q ⊗ Exp(dtheta); input u = gamma_dot (2). Dynamics (3) with the body-frame
+// kinematics q_dot = 1/2 q ⊗ [0; omega] (see DESIGN.md: the paper prints the world-frame form).
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "pnmpc/core/so3.hpp"
+#include "pnmpc/model/actuator_limits.hpp"
+#include "pnmpc/model/rotor.hpp"
+
+namespace pnmpc {
+
+/// Physical parameters of a GTMR; validated by the Gtmr constructor.
+struct GtmrParameters {
+  double mass = 0.0;                                  ///< [kg]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  ///< body inertia J [kg m^2]
+  double gravity = 9.81;                              ///< [m/s^2], along -z_W
+  std::vector<RotorGeometry> rotors;                  ///< n >= 4 rotors
+  ActuatorLimits limits;                              ///< (4a)-(4b)
+  bool fully_actuated = false;                        ///< when set, [G_f; G_tau] must have rank 6
+};
+
+template <int NumRotors>
+class Gtmr {
+  static_assert(NumRotors >= 4, "a GTMR has at least 4 rotors");
+
+ public:
+  static constexpr int kNumRotors = NumRotors;
+  static constexpr int kNx = 13 + NumRotors;
+  static constexpr int kNdx = 12 + NumRotors;
+  static constexpr int kNu = NumRotors;
+  // Offsets in the stored state and in the tangent.
+  static constexpr int kP = 0, kQ = 3, kV = 7, kW = 10, kG = 13;
+  static constexpr int kDp = 0, kDth = 3, kDv = 6, kDw = 9, kDg = 12;
+
+  using State = Eigen::Matrix<double, kNx, 1>;
+  using Tangent = Eigen::Matrix<double, kNdx, 1>;
+  using Input = Eigen::Matrix<double, kNu, 1>;
+  using Thrusts = Eigen::Matrix<double, NumRotors, 1>;
+  using Allocation = Eigen::Matrix<double, 3, NumRotors>;
+  // Row-major: the structured products in sensitivityRate act on contiguous row blocks.
+  using Sensitivity = Eigen::Matrix<double, kNx, kNdx + kNu, Eigen::RowMajor>;
+  using RowJacobian = Eigen::Matrix<double, 3, kNdx>;
+
+  /// Invariant: parameters validated; G_f, G_tau, J^-1 and J^-1 G_tau cached from them.
+  explicit Gtmr(const GtmrParameters& params) : params_(params) {
+    validate();
+    G_f_ = pnmpc::allocationForce(params_.rotors);
+    G_tau_ = pnmpc::allocationMoment(params_.rotors);
+    J_ = params_.inertia;
+    J_inv_ = J_.inverse();
+    J_inv_G_tau_ = J_inv_ * G_tau_;
+    G_f_over_m_ = G_f_ / params_.mass;
+    rank_ = pnmpc::allocationRank(G_f_, G_tau_);
+    if (params_.fully_actuated && rank_ < 6)
+      throw std::invalid_argument("rotors: fully_actuated is set but [G_f; G_tau] has rank " +
+                                  std::to_string(rank_) + " < 6");
+  }
+
+  const GtmrParameters& parameters() const noexcept { return params_; }
+  const Allocation& allocationForce() const noexcept { return G_f_; }
+  const Allocation& allocationMoment() const noexcept { return G_tau_; }
+  int allocationRank() const noexcept { return rank_; }
+  double mass() const noexcept { return params_.mass; }
+  const Eigen::Matrix3d& inertia() const noexcept { return J_; }
+  double gravity() const noexcept { return params_.gravity; }
+
+  /// A state at rest at position p with attitude q and thrusts gamma.
+  static State makeState(const Eigen::Vector3d& p, const Quat& q, const Thrusts& gamma) noexcept {
+    State x;
+    x << p, q, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), gamma;
+    return x;
+  }
+
+  /// Linear acceleration (world) and angular acceleration (body) of (3c).
+  void accelerations(const State& x, Eigen::Vector3d& a,
+                     Eigen::Vector3d& omega_dot) const noexcept {
+    const Quat q = x.template segment<4>(kQ);
+    const Eigen::Vector3d w = x.template segment<3>(kW);
+    const Thrusts g = x.template segment<NumRotors>(kG);
+    a.noalias() = quatToRotation(q) * (G_f_over_m_ * g);
+    a.z() -= params_.gravity;
+    omega_dot.noalias() = J_inv_G_tau_ * g - J_inv_ * w.cross(J_ * w);
+  }
+
+  /// Accelerations and their Jacobians in the tangent space (for the output map (6)).
+  void accelerations(const State& x, Eigen::Vector3d& a, Eigen::Vector3d& omega_dot,
+                     RowJacobian& J_a_dx, RowJacobian& J_omegadot_dx) const noexcept {
+    accelerations(x, a, omega_dot);
+    const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(kQ));
+    const Eigen::Vector3d w = x.template segment<3>(kW);
+    const Eigen::Vector3d f = G_f_over_m_ * x.template segment<NumRotors>(kG);
+    J_a_dx.setZero();
+    J_a_dx.template block<3, 3>(0, kDth).noalias() = -R * skew(f);
+    J_a_dx.template block<3, NumRotors>(0, kDg).noalias() = R * G_f_over_m_;
+    J_omegadot_dx.setZero();
+    J_omegadot_dx.template block<3, 3>(0, kDw).noalias() = J_inv_ * (skew(J_ * w) - skew(w) * J_);
+    J_omegadot_dx.template block<3, NumRotors>(0, kDg) = J_inv_G_tau_;
+  }
+
+  /// xdot = f(x, u) in the embedding, (2)-(3).
+  void dynamics(const State& x, const Input& u, State& xdot) const noexcept {
+    const Quat q = x.template segment<4>(kQ);
+    const Eigen::Vector3d w = x.template segment<3>(kW);
+    xdot.template segment<3>(kP) = x.template segment<3>(kV);
+    xdot(kQ) = -0.5 * q.template tail<3>().dot(w);
+    xdot.template segment<3>(kQ + 1) = 0.5 * (q(0) * w + q.template tail<3>().cross(w));
+    Eigen::Vector3d a, wd;
+    accelerations(x, a, wd);
+    xdot.template segment<3>(kV) = a;
+    xdot.template segment<3>(kW) = wd;
+    xdot.template segment<NumRotors>(kG) = u;
+  }
+
+  /// xdot = f(x, u) and K = (df/dx) S_x + (df/du) S_u, exploiting the block structure of df/dx.
+  void sensitivityRate(const State& x, const Input& u, const Sensitivity& S, State& xdot,
+                       Sensitivity& K) const noexcept {
+    const double qw = x(kQ);
+    const Eigen::Vector3d qv = x.template segment<3>(kQ + 1);
+    const Eigen::Vector3d w = x.template segment<3>(kW);
+    const Eigen::Vector3d f = G_f_over_m_ * x.template segment<NumRotors>(kG);
+    const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(kQ));
+    const Eigen::Vector3d Jw = J_ * w;
+    xdot.template segment<3>(kP) = x.template segment<3>(kV);
+    xdot(kQ) = -0.5 * qv.dot(w);
+    xdot.template segment<3>(kQ + 1) = 0.5 * (qw * w + qv.cross(w));
+    xdot.template segment<3>(kV).noalias() = R * f;
+    xdot(kV + 2) -= params_.gravity;
+    xdot.template segment<3>(kW).noalias() =
+        J_inv_G_tau_ * x.template segment<NumRotors>(kG) - J_inv_ * w.cross(Jw);
+    xdot.template segment<NumRotors>(kG) = u;
+    // p_dot = v
+    K.template middleRows<3>(kP) = S.template middleRows<3>(kV);
+    // q_dot = 1/2 Omega(w) q + 1/2 Xi(q) w
+    Eigen::Matrix<double, 4, 4> dq_dq;
+    dq_dq << 0.0, -w.x(), -w.y(), -w.z(), w.x(), 0.0, w.z(), -w.y(), w.y(), -w.z(), 0.0, w.x(),
+        w.z(), w.y(), -w.x(), 0.0;
+    Eigen::Matrix<double, 4, 3> dq_dw;
+    dq_dw.row(0) = -qv.transpose();
+    dq_dw.template bottomRows<3>() = qw * Eigen::Matrix3d::Identity() + skew(qv);
+    K.template middleRows<4>(kQ).noalias() = (0.5 * dq_dq) * S.template middleRows<4>(kQ);
+    K.template middleRows<4>(kQ).noalias() += (0.5 * dq_dw) * S.template middleRows<3>(kW);
+    // v_dot = R(q) G_f gamma / m - g e_z, with R(q) the homogeneous quadratic of so3.hpp.
+    Eigen::Matrix<double, 3, 4> dv_dq;
+    dv_dq.col(0) = 2.0 * (qw * f + qv.cross(f));
+    dv_dq.template rightCols<3>() = 2.0 * (qv.dot(f) * Eigen::Matrix3d::Identity() +
+                                           qv * f.transpose() - f * qv.transpose() - qw * skew(f));
+    const Allocation RGm = R * G_f_over_m_;
+    K.template middleRows<3>(kV).noalias() = dv_dq * S.template middleRows<4>(kQ);
+    K.template middleRows<3>(kV).noalias() += RGm * S.template middleRows<NumRotors>(kG);
+    // J omega_dot = G_tau gamma - omega x J omega
+    const Eigen::Matrix3d dw_dw = J_inv_ * (skew(Jw) - skew(w) * J_);
+    K.template middleRows<3>(kW).noalias() = dw_dw * S.template middleRows<3>(kW);
+    K.template middleRows<3>(kW).noalias() += J_inv_G_tau_ * S.template middleRows<NumRotors>(kG);
+    // gamma_dot = u
+    K.template middleRows<NumRotors>(kG).template leftCols<kNdx>().setZero();
+    K.template middleRows<NumRotors>(kG).template rightCols<kNu>().setIdentity();
+  }
+
+  /// Dense Jacobians of the embedding dynamics (reference for tests; the integrator uses
+  /// sensitivityRate).
+  void dynamicsJacobians(const State& x, const Input& u, Eigen::Matrix<double, kNx, kNx>& F_x,
+                         Eigen::Matrix<double, kNx, kNu>& F_u) const noexcept {
+    Sensitivity Si, Ki;  // column j of F_x is sensitivityRate applied to the unit vector e_j
+    State xdot;
+    F_x.setZero();
+    for (int j = 0; j < kNx; ++j) {
+      Si.setZero();
+      Si(j, 0) = 1.0;
+      sensitivityRate(x, u, Si, xdot, Ki);
+      F_x.col(j) = Ki.col(0);
+    }
+    F_u.setZero();
+    F_u.template middleRows<NumRotors>(kG).setIdentity();
+  }
+
+  /// d(x ⊞ dx)/d dx at dx = 0.
+  void tangentToEmbedding(const State& x, Eigen::Matrix<double, kNx, kNdx>& E) const noexcept {
+    E.setZero();
+    E.template block<3, 3>(kP, kDp).setIdentity();
+    const double qw = x(kQ);
+    const Eigen::Vector3d qv = x.template segment<3>(kQ + 1);
+    // q ⊗ [1; dtheta/2]
+    E.template block<1, 3>(kQ, kDth) = -0.5 * qv.transpose();
+    E.template block<3, 3>(kQ + 1, kDth) = 0.5 * (qw * Eigen::Matrix3d::Identity() + skew(qv));
+    E.template block<3, 3>(kV, kDv).setIdentity();
+    E.template block<3, 3>(kW, kDw).setIdentity();
+    E.template block<NumRotors, NumRotors>(kG, kDg).setIdentity();
+  }
+
+  /// d(normalize(y) ⊟ normalize(x))/dy at y = x: for the quaternion 2/|q| [-v̂, ŵ I - [v̂]x].
+  void embeddingToTangent(const State& x, Eigen::Matrix<double, kNdx, kNx>& P) const noexcept {
+    P.setZero();
+    P.template block<3, 3>(kDp, kP).setIdentity();
+    const Quat q = x.template segment<4>(kQ);
+    const double n = q.norm();
+    const Quat qh = q / n;
+    P.template block<3, 1>(kDth, kQ) = (-2.0 / n) * qh.template tail<3>();
+    P.template block<3, 3>(kDth, kQ + 1) =
+        (2.0 / n) * (qh(0) * Eigen::Matrix3d::Identity() - skew(qh.template tail<3>()));
+    P.template block<3, 3>(kDv, kV).setIdentity();
+    P.template block<3, 3>(kDw, kW).setIdentity();
+    P.template block<NumRotors, NumRotors>(kDg, kG).setIdentity();
+  }
+
+  /// AB = P S for the P of embeddingToTangent, applied block by block.
+  void projectToTangent(const State& x, const Sensitivity& S,
+                        Eigen::Matrix<double, kNdx, kNdx + kNu>& AB) const noexcept {
+    const Quat q = x.template segment<4>(kQ);
+    const double n = q.norm();
+    const Quat qh = q / n;
+    Eigen::Matrix<double, 3, 4> Pq;
+    Pq.col(0) = (-2.0 / n) * qh.template tail<3>();
+    Pq.template rightCols<3>() =
+        (2.0 / n) * (qh(0) * Eigen::Matrix3d::Identity() - skew(qh.template tail<3>()));
+    AB.template middleRows<3>(kDp) = S.template middleRows<3>(kP);
+    AB.template middleRows<3>(kDth).noalias() = Pq * S.template middleRows<4>(kQ);
+    AB.template bottomRows<6 + NumRotors>() = S.template bottomRows<6 + NumRotors>();
+  }
+
+  void normalize(State& x) const noexcept { x.template segment<4>(kQ).normalize(); }
+
+  /// x ⊞ dx.
+  static void retract(const State& x, const Tangent& dx, State& out) noexcept {
+    out = x;
+    out.template segment<3>(kP) += dx.template segment<3>(kDp);
+    out.template segment<4>(kQ) =
+        quatMultiply(x.template segment<4>(kQ), quatExp(dx.template segment<3>(kDth)));
+    out.template segment<3>(kV) += dx.template segment<3>(kDv);
+    out.template segment<3>(kW) += dx.template segment<3>(kDw);
+    out.template segment<NumRotors>(kG) += dx.template segment<NumRotors>(kDg);
+  }
+
+  /// x1 ⊟ x0, the tangent delta with x0 ⊞ (x1 ⊟ x0) = x1.
+  static void difference(const State& x1, const State& x0, Tangent& dx) noexcept {
+    dx.template segment<3>(kDp) = x1.template segment<3>(kP) - x0.template segment<3>(kP);
+    dx.template segment<3>(kDth) = quatLog(
+        quatMultiply(quatConjugate(x0.template segment<4>(kQ)), x1.template segment<4>(kQ)));
+    dx.template segment<3>(kDv) = x1.template segment<3>(kV) - x0.template segment<3>(kV);
+    dx.template segment<3>(kDw) = x1.template segment<3>(kW) - x0.template segment<3>(kW);
+    dx.template segment<NumRotors>(kDg) =
+        x1.template segment<NumRotors>(kG) - x0.template segment<NumRotors>(kG);
+  }
+
+  /// Thrusts that hold the vehicle still at attitude q (zero linear and angular acceleration):
+  /// the minimum-norm solution of [G_f; G_tau] gamma = [m g R(q)^T e_z; 0]. Returns false when
+  /// no such gamma exists (residual above tol), e.g. a tilted hover for a collinear vehicle.
+  bool hoverThrusts(const Quat& q, Thrusts& gamma, double tol = 1e-9) const {
+    Eigen::Matrix<double, 6, NumRotors> G;
+    G << G_f_, G_tau_;
+    Eigen::Matrix<double, 6, 1> w;
+    w.template head<3>() =
+        params_.mass * params_.gravity * quatToRotation(q).transpose() * Eigen::Vector3d::UnitZ();
+    w.template tail<3>().setZero();
+    gamma = G.completeOrthogonalDecomposition().solve(w);
+    return (G * gamma - w).norm() <= tol * (1.0 + w.norm());
+  }
+
+ private:
+  void validate() const {
+    const GtmrParameters& p = params_;
+    const int n = static_cast<int>(p.rotors.size());
+    if (n < 4)
+      throw std::invalid_argument("rotors: " + std::to_string(n) +
+                                  " given, a GTMR needs at least 4");
+    if (n != NumRotors)
+      throw std::invalid_argument("rotors: " + std::to_string(n) +
+                                  " given, but the model is compiled for " +
+                                  std::to_string(NumRotors));
+    if (!(p.mass > 0.0) || !std::isfinite(p.mass))
+      throw std::invalid_argument("mass: must be positive and finite, got " +
+                                  std::to_string(p.mass));
+    if (!p.inertia.allFinite() ||
+        (p.inertia - p.inertia.transpose()).norm() > 1e-9 * (1.0 + p.inertia.norm()))
+      throw std::invalid_argument("inertia: must be a finite symmetric 3x3 matrix");
+    Eigen::LLT<Eigen::Matrix3d> llt(p.inertia);
+    if (llt.info() != Eigen::Success || p.inertia.diagonal().minCoeff() <= 0.0)
+      throw std::invalid_argument("inertia: must be positive definite");
+    if (!(p.gravity >= 0.0) || !std::isfinite(p.gravity))
+      throw std::invalid_argument("gravity: must be >= 0 and finite");
+    for (int i = 0; i < n; ++i) {
+      const RotorGeometry& r = p.rotors[i];
+      const std::string f = "rotors[" + std::to_string(i) + "].";
+      if (!r.position.allFinite() || !std::isfinite(r.alpha) || !std::isfinite(r.beta) ||
+          !std::isfinite(r.drag_to_thrust))
+        throw std::invalid_argument(f + "geometry must be finite");
+      if (r.spin != 1 && r.spin != -1) throw std::invalid_argument(f + "spin must be +1 or -1");
+      if (r.drag_to_thrust < 0.0) throw std::invalid_argument(f + "drag_to_thrust must be >= 0");
+    }
+    p.limits.validate(n);
+  }
+
+  GtmrParameters params_;
+  Allocation G_f_, G_tau_, G_f_over_m_;
+  Eigen::Matrix3d J_, J_inv_;
+  Allocation J_inv_G_tau_;
+  int rank_ = 0;
+};
+
+}  // namespace pnmpc

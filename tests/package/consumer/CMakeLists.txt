@@ -1,0 +1,8 @@
+cmake_minimum_required(VERSION 3.16)
+project(pnmpc_consumer LANGUAGES CXX)
+find_package(pnmpc 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE pnmpc::core)
+if(NOT TARGET pnmpc::core)
+  message(FATAL_ERROR "pnmpc::core missing")
+endif()
