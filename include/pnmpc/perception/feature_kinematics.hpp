@@ -1,0 +1,103 @@
+// Feature position and velocity in the camera frame as functions of the vehicle state, with
+// their Jacobians in the tangent state dx = [dp dtheta dv domega] (attitude perturbed on the
+// right, q <- q ⊗ Exp(dtheta)). These are the s_k of (5), (7g)-(7h) and the inputs of the
+// perception terms (6); the controller chains them into its residuals and constraints.
+//
+// With R = R(q) (body -> world), r = R^T (p_M - p) the feature in the body frame:
+//   s     = R_BC^T (r - p_BC)
+//   s_dot = R_BC^T ( -omega x r + R^T (v_M - v) )  ( = -v_c - omega_c x s when v_M = 0 )
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "pnmpc/perception/camera.hpp"
+#include "pnmpc/perception/detail/so3_kernels.hpp"
+
+namespace pnmpc {
+
+/// Size of the vehicle tangent state the Jacobians below are taken in: [dp dtheta dv domega].
+inline constexpr int kFeatureTangentDim = 12;
+using FeatureStateJacobian = Eigen::Matrix<double, 3, kFeatureTangentDim>;
+
+/// Rotation body -> world of a Hamilton unit quaternion stored [w x y z].
+inline Eigen::Matrix3d rotationFromWxyz(const Eigen::Vector4d& q_wxyz) noexcept {
+  return Eigen::Quaterniond(q_wxyz(0), q_wxyz(1), q_wxyz(2), q_wxyz(3))
+      .normalized()
+      .toRotationMatrix();
+}
+
+/// s = R_BC^T (R^T (p_M - p) - p_BC). J_s_x (optional): 3x12 in [dp dtheta dv domega]
+/// (the velocity columns are zero); J_s_pM (optional): 3x3 in the world feature position.
+inline Eigen::Vector3d featureInCamera(const CameraExtrinsics& ext, const Eigen::Vector3d& p,
+                                       const Eigen::Matrix3d& R, const Eigen::Vector3d& p_M,
+                                       FeatureStateJacobian* J_s_x = nullptr,
+                                       Eigen::Matrix3d* J_s_pM = nullptr) noexcept {
+  const Eigen::Vector3d r = R.transpose() * (p_M - p);
+  const Eigen::Vector3d s = ext.R_BC.transpose() * (r - ext.p_BC);
+  if (J_s_x != nullptr) {
+    const Eigen::Matrix3d Rct_Rt = ext.R_BC.transpose() * R.transpose();
+    J_s_x->setZero();
+    J_s_x->block<3, 3>(0, 0) = -Rct_Rt;
+    J_s_x->block<3, 3>(0, 3).noalias() = ext.R_BC.transpose() * detail::hat3(r);
+  }
+  if (J_s_pM != nullptr) J_s_pM->noalias() = ext.R_BC.transpose() * R.transpose();
+  return s;
+}
+
+/// Feature position s and velocity s_dot in the camera frame for a vehicle at (p, R, v, omega)
+/// (v in the world frame, omega in the body frame) and a world feature at p_M moving with v_M
+/// (zero for a static marker). Jacobians (optional) are 3x12 in [dp dtheta dv domega].
+inline void featureKinematics(const CameraExtrinsics& ext, const Eigen::Vector3d& p,
+                              const Eigen::Matrix3d& R, const Eigen::Vector3d& v,
+                              const Eigen::Vector3d& omega, const Eigen::Vector3d& p_M,
+                              const Eigen::Vector3d& v_M, Eigen::Vector3d& s,
+                              Eigen::Vector3d& s_dot, FeatureStateJacobian* J_s_x = nullptr,
+                              FeatureStateJacobian* J_sdot_x = nullptr) noexcept {
+  const Eigen::Matrix3d Rt = R.transpose();
+  const Eigen::Matrix3d Rct = ext.R_BC.transpose();
+  const Eigen::Vector3d r = Rt * (p_M - p);
+  const Eigen::Vector3d w = Rt * (v_M - v);
+  s.noalias() = Rct * (r - ext.p_BC);
+  s_dot.noalias() = Rct * (w - omega.cross(r));
+  if (J_s_x != nullptr) {
+    J_s_x->setZero();
+    J_s_x->block<3, 3>(0, 0).noalias() = -Rct * Rt;
+    J_s_x->block<3, 3>(0, 3).noalias() = Rct * detail::hat3(r);
+  }
+  if (J_sdot_x != nullptr) {
+    const Eigen::Matrix3d W = detail::hat3(omega);
+    const Eigen::Matrix3d Rct_Rt = Rct * Rt;
+    J_sdot_x->block<3, 3>(0, 0).noalias() = Rct * W * Rt;
+    J_sdot_x->block<3, 3>(0, 3).noalias() = Rct * (detail::hat3(w) - W * detail::hat3(r));
+    J_sdot_x->block<3, 3>(0, 6) = -Rct_Rt;
+    J_sdot_x->block<3, 3>(0, 9).noalias() = Rct * detail::hat3(r);
+  }
+}
+
+/// Camera twist in the camera frame from the vehicle state:
+///   v_c = R_BC^T (R^T v + omega x p_BC),  omega_c = R_BC^T omega.
+/// These are the u_EKF of (9b). J_vc_x, J_wc_x (optional): 3x12 in [dp dtheta dv domega],
+/// used to turn the estimator's state covariance into Sigma_u.
+inline void cameraTwist(const CameraExtrinsics& ext, const Eigen::Matrix3d& R,
+                        const Eigen::Vector3d& v, const Eigen::Vector3d& omega,
+                        Eigen::Vector3d& v_c, Eigen::Vector3d& omega_c,
+                        FeatureStateJacobian* J_vc_x = nullptr,
+                        FeatureStateJacobian* J_wc_x = nullptr) noexcept {
+  const Eigen::Matrix3d Rct = ext.R_BC.transpose();
+  const Eigen::Vector3d vb = R.transpose() * v;
+  v_c.noalias() = Rct * (vb + omega.cross(ext.p_BC));
+  omega_c.noalias() = Rct * omega;
+  if (J_vc_x != nullptr) {
+    J_vc_x->setZero();
+    J_vc_x->block<3, 3>(0, 3).noalias() = Rct * detail::hat3(vb);
+    J_vc_x->block<3, 3>(0, 6).noalias() = Rct * R.transpose();
+    J_vc_x->block<3, 3>(0, 9).noalias() = -Rct * detail::hat3(ext.p_BC);
+  }
+  if (J_wc_x != nullptr) {
+    J_wc_x->setZero();
+    J_wc_x->block<3, 3>(0, 9) = Rct;
+  }
+}
+
+}  // namespace pnmpc

@@ -1,0 +1,13 @@
+pnmpc_add_test(test_perception_geometry SOURCES test_camera.cpp test_perception_jacobians.cpp)
+pnmpc_add_test(test_marker_covariance SOURCES test_marker_covariance.cpp)
+
+
+# GCC 12 reports (maybe-)uninitialized inside its own AVX-512 intrinsics when Eigen's packet
+# kernels are inlined with -march=native (GCC bug 105593). Same flags as the pending change to
+# cmake/pnmpcWarnings.cmake; harmless duplicates once that is merged.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  foreach(t test_perception_geometry test_marker_covariance)
+    target_compile_options(${t} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized
+                           -Wno-array-bounds -Wno-stringop-overread -Wno-stringop-overflow)
+  endforeach()
+endif()
