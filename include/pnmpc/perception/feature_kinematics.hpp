@@ -100,4 +100,21 @@ inline void cameraTwist(const CameraExtrinsics& ext, const Eigen::Matrix3d& R,
   }
 }
 
+/// Sigma_u of (9b) from the vehicle estimator's covariance P_x of [dp dtheta dv domega]
+/// (12x12): Sigma_u = J P_x J^T with J = d[v_c; omega_c]/dx at (R, v, omega).
+inline void cameraTwistCovariance(const CameraExtrinsics& ext, const Eigen::Matrix3d& R,
+                                  const Eigen::Vector3d& v, const Eigen::Vector3d& omega,
+                                  const Eigen::Matrix<double, 12, 12>& P_x,
+                                  Eigen::Matrix<double, 6, 6>& Sigma_u) noexcept {
+  Eigen::Vector3d v_c, omega_c;
+  FeatureStateJacobian J_v, J_w;
+  cameraTwist(ext, R, v, omega, v_c, omega_c, &J_v, &J_w);
+  Eigen::Matrix<double, 6, 12> J;
+  J.topRows<3>() = J_v;
+  J.bottomRows<3>() = J_w;
+  const Eigen::Matrix<double, 6, 12> JP = J * P_x;
+  Sigma_u.noalias() = JP * J.transpose();
+  Sigma_u = 0.5 * (Sigma_u + Sigma_u.transpose()).eval();
+}
+
 }  // namespace pnmpc
