@@ -1,0 +1,195 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "control/control_fixtures.hpp"
+
+namespace pnmpc {
+namespace {
+
+template <class A, class B>
+double relErr(const A& a, const B& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+// A random state near hover with features placed in front of their cameras.
+template <class Ocp>
+void randomPoint(std::mt19937& rng, const Ocp& ocp, typename Ocp::State& x, typename Ocp::Input& u,
+                 typename Ocp::Param& p) {
+  using M = typename Ocp::Model;
+  constexpr int n = M::kNumRotors;
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  x.template segment<3>(M::kP) = Eigen::Vector3d(U(rng), U(rng), 1.0 + 0.5 * U(rng));
+  x.template segment<4>(M::kQ) = quatExp(0.3 * Eigen::Vector3d(U(rng), U(rng), 3.0 * U(rng)));
+  x.template segment<3>(M::kV) = Eigen::Vector3d(U(rng), U(rng), U(rng));
+  x.template segment<3>(M::kW) = Eigen::Vector3d(U(rng), U(rng), U(rng));
+  for (int i = 0; i < n; ++i) x(M::kG + i) = 3.0 + U(rng);
+  for (int i = 0; i < n; ++i) u(i) = 10.0 * U(rng);
+  p.setZero();
+  p.template segment<3>(Ocp::kPp) = Eigen::Vector3d(U(rng), U(rng), 1.0);
+  p.template segment<4>(Ocp::kPq) = quatExp(0.2 * Eigen::Vector3d(U(rng), U(rng), U(rng)));
+  for (int k : {Ocp::kPv, Ocp::kPw, Ocp::kPa, Ocp::kPwd})
+    p.template segment<3>(k) = 0.5 * Eigen::Vector3d(U(rng), U(rng), U(rng));
+  const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(M::kQ));
+  for (int j = 0; j < Ocp::kNumPairs; ++j) {
+    const CameraExtrinsics& e = ocp.pairExtrinsics(j);
+    const Eigen::Vector3d s(0.3 * U(rng), 0.3 * U(rng), 2.0 + U(rng));  // in the camera frame
+    p.template segment<3>(Ocp::kPfeat + 6 * j) =
+        x.template segment<3>(M::kP) + R * (e.R_BC * s + e.p_BC);
+    p.template segment<3>(Ocp::kPfeat + 6 * j + 3) = 0.3 * Eigen::Vector3d(U(rng), U(rng), 0.0);
+  }
+}
+
+template <class Ocp>
+void checkJacobians(const Ocp& ocp, unsigned seed) {
+  using M = typename Ocp::Model;
+  constexpr int kNdx = Ocp::kNdx, kNu = Ocp::kNu, kNr = Ocp::kNr, kNc = Ocp::kNc;
+  constexpr int kNrN = Ocp::kNrN, kNcN = Ocp::kNcN;
+  std::mt19937 rng(seed);
+  const double h = 1e-6;
+  for (int trial = 0; trial < 30; ++trial) {
+    typename Ocp::State x;
+    typename Ocp::Input u;
+    typename Ocp::Param p;
+    randomPoint(rng, ocp, x, u, p);
+    Eigen::Matrix<double, kNr, 1> r, rp, rm;
+    Eigen::Matrix<double, kNr, kNdx> Jx, Jx_fd, dummy_x;
+    Eigen::Matrix<double, kNr, kNu> Ju, Ju_fd, dummy_u;
+    ocp.stageResidual(0, x, u, p, r, Jx, Ju);
+    Eigen::Matrix<double, kNc, 1> c, cp, cm, lo, hi;
+    Eigen::Matrix<double, kNc, kNdx> Cx, Cx_fd, cdx;
+    Eigen::Matrix<double, kNc, kNu> Cu, Cu_fd, cdu;
+    ocp.stageConstraints(0, x, u, p, c, lo, hi, Cx, Cu);
+    Eigen::Matrix<double, kNrN, 1> rN, rNp, rNm;
+    Eigen::Matrix<double, kNrN, kNdx> JN, JN_fd, dN;
+    ocp.terminalResidual(x, p, rN, JN);
+    Eigen::Matrix<double, kNcN, 1> cN, cNp, cNm, loN, hiN;
+    Eigen::Matrix<double, kNcN, kNdx> CN, CN_fd, dCN;
+    ocp.terminalConstraints(x, p, cN, loN, hiN, CN);
+    for (int j = 0; j < kNdx; ++j) {
+      typename M::Tangent d = M::Tangent::Zero();
+      d(j) = h;
+      typename Ocp::State xp, xm;
+      M::retract(x, d, xp);
+      M::retract(x, -d, xm);
+      ocp.stageResidual(0, xp, u, p, rp, dummy_x, dummy_u);
+      ocp.stageResidual(0, xm, u, p, rm, dummy_x, dummy_u);
+      Jx_fd.col(j) = (rp - rm) / (2 * h);
+      ocp.stageConstraints(0, xp, u, p, cp, lo, hi, cdx, cdu);
+      ocp.stageConstraints(0, xm, u, p, cm, lo, hi, cdx, cdu);
+      Cx_fd.col(j) = (cp - cm) / (2 * h);
+      ocp.terminalResidual(xp, p, rNp, dN);
+      ocp.terminalResidual(xm, p, rNm, dN);
+      JN_fd.col(j) = (rNp - rNm) / (2 * h);
+      ocp.terminalConstraints(xp, p, cNp, loN, hiN, dCN);
+      ocp.terminalConstraints(xm, p, cNm, loN, hiN, dCN);
+      CN_fd.col(j) = (cNp - cNm) / (2 * h);
+    }
+    for (int j = 0; j < kNu; ++j) {
+      typename Ocp::Input up = u, um = u;
+      up(j) += h;
+      um(j) -= h;
+      ocp.stageResidual(0, x, up, p, rp, dummy_x, dummy_u);
+      ocp.stageResidual(0, x, um, p, rm, dummy_x, dummy_u);
+      Ju_fd.col(j) = (rp - rm) / (2 * h);
+      ocp.stageConstraints(0, x, up, p, cp, lo, hi, cdx, cdu);
+      ocp.stageConstraints(0, x, um, p, cm, lo, hi, cdx, cdu);
+      Cu_fd.col(j) = (cp - cm) / (2 * h);
+    }
+    EXPECT_LT(relErr(Jx, Jx_fd), 1e-6) << "stage residual, trial " << trial;
+    EXPECT_LT(relErr(Ju, Ju_fd), 1e-6) << "stage residual, trial " << trial;
+    EXPECT_LT(relErr(Cx, Cx_fd), 1e-6) << "stage rows, trial " << trial;
+    EXPECT_LT(relErr(Cu, Cu_fd), 1e-6) << "stage rows, trial " << trial;
+    EXPECT_LT(relErr(JN, JN_fd), 1e-6) << "terminal residual, trial " << trial;
+    EXPECT_LT(relErr(CN, CN_fd), 1e-6) << "terminal rows, trial " << trial;
+  }
+}
+
+TEST(GtmrOcp, QuadTwoPairsJacobiansMatchCentralDifferences) {
+  const Gtmr<4> quad(presets::quadrotorX());
+  const GtmrOcp<4, 2, 20> ocp(quad, 0.05, 1, GtmrWeights{},
+                              {test::frontCamera(), test::downCamera()}, {{0}, {1}});
+  checkJacobians(ocp, 21);
+}
+
+TEST(GtmrOcp, QuadMotorLimitedRatesJacobiansMatchCentralDifferences) {
+  const Gtmr<4> quad(presets::quadrotorXMotorLimited());
+  const GtmrOcp<4, 1, 10, true> ocp(quad, 0.1, 1, GtmrWeights{}, {test::downCamera()}, {{0}});
+  checkJacobians(ocp, 22);
+}
+
+TEST(GtmrOcp, HexaThreePairsJacobiansMatchCentralDifferences) {
+  const Gtmr<6> hexa(presets::tiltedHexarotor());
+  const GtmrOcp<6, 3, 20> ocp(hexa, 0.05, 1, GtmrWeights{},
+                              {test::frontCamera(), test::downCamera()}, {{0}, {1}, {1}});
+  checkJacobians(ocp, 23);
+}
+
+TEST(GtmrOcp, FovRowsAreFeasibleExactlyWhenTheFeatureIsVisible) {
+  const Gtmr<4> quad(presets::quadrotorX());
+  const GtmrOcp<4, 1, 10> ocp(quad, 0.1, 1, GtmrWeights{}, {test::frontCamera()}, {{0}});
+  using Ocp = GtmrOcp<4, 1, 10>;
+  std::mt19937 rng(24);
+  std::uniform_real_distribution<double> U(-3.0, 3.0);
+  Ocp::State x =
+      Gtmr<4>::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), Gtmr<4>::Thrusts::Constant(3.0));
+  const Camera cam(test::frontCamera());
+  for (int t = 0; t < 500; ++t) {
+    Ocp::Param p = Ocp::Param::Zero();
+    p.segment<4>(Ocp::kPq) = quatIdentity();
+    p.segment<3>(Ocp::kPfeat) = Eigen::Vector3d(U(rng), U(rng), 1.0 + U(rng));
+    Eigen::Matrix<double, Ocp::kNcN, 1> c, lo, hi;
+    Eigen::Matrix<double, Ocp::kNcN, Ocp::kNdx> J;
+    ocp.terminalConstraints(x, p, c, lo, hi, J);
+    const Eigen::Vector3d s =
+        featureInCamera(ocp.pairExtrinsics(0), x.segment<3>(0), Eigen::Matrix3d::Identity(),
+                        p.segment<3>(Ocp::kPfeat));
+    const bool rows_ok = (c.tail<4>().array() <= hi.tail<4>().array()).all();
+    EXPECT_EQ(rows_ok, cam.fov().contains(s)) << s.transpose();
+  }
+}
+
+TEST(GtmrOcp, BadConfigurationNamesTheField) {
+  const Gtmr<4> quad(presets::quadrotorX());
+  using Ocp = GtmrOcp<4, 2, 10>;
+  auto message = [&](auto&& make) -> std::string {
+    try {
+      make();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message([&] {
+              Ocp(quad, 0.1, 1, GtmrWeights{}, {test::frontCamera()}, {{0}});
+            }).find("pairs"),
+            std::string::npos);
+  EXPECT_NE(message([&] {
+              Ocp(quad, 0.1, 1, GtmrWeights{}, {test::frontCamera()}, {{0}, {3}});
+            }).find("pairs[1].camera"),
+            std::string::npos);
+  GtmrWeights w;
+  w.input = 0.0;
+  EXPECT_NE(message([&] {
+              Ocp(quad, 0.1, 1, w, {test::frontCamera()}, {{0}, {0}});
+            }).find("weights.input"),
+            std::string::npos);
+  EXPECT_NE(message([&] {
+              Ocp(quad, -0.1, 1, GtmrWeights{}, {test::frontCamera()}, {{0}, {0}});
+            }).find("dt"),
+            std::string::npos);
+  CameraConfig bad = test::frontCamera();
+  bad.intrinsics.fx = -1.0;
+  EXPECT_NE(message([&] {
+              Ocp(quad, 0.1, 1, GtmrWeights{}, {bad}, {{0}, {0}});
+            }).find("fx"),
+            std::string::npos);
+  const Gtmr<4> motor_quad(presets::quadrotorXMotorLimited());
+  EXPECT_NE(message([&] {
+              Ocp(motor_quad, 0.1, 1, GtmrWeights{}, {test::frontCamera()}, {{0}, {0}});
+            }).find("rate_kind"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace pnmpc
