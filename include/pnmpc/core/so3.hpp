@@ -67,7 +67,8 @@ inline Eigen::Matrix3d rightJacobianInverse(const Eigen::Vector3d& theta) noexce
   const double a = theta.norm();
   const Eigen::Matrix3d S = skew(theta);
   if (a < 1e-6) return Eigen::Matrix3d::Identity() + 0.5 * S + (1.0 / 12.0) * S * S;
-  const double c = 1.0 / (a * a) - (1.0 + std::cos(a)) / (2.0 * a * std::sin(a));
+  // (1 + cos a) / (2 a sin a) written as cot(a/2) / (2a): finite up to a = pi.
+  const double c = 1.0 / (a * a) - std::cos(0.5 * a) / (2.0 * a * std::sin(0.5 * a));
   return Eigen::Matrix3d::Identity() + 0.5 * S + c * S * S;
 }
 
