@@ -1,0 +1,254 @@
+// The perception- and motor-constrained GTMR controller: the class a flight stack includes and
+// calls at 500 Hz-1 kHz. It assembles the paper's OCP (6)-(7) (control/gtmr_ocp.hpp) and runs
+// it with the RTI driver of the core (prepare() before the measurement, feedback(x) after it).
+//
+//   PerceptiveController<4, 2, 20> ctrl(config);        // validated, all memory allocated here
+//   ctrl.reset(x);                                      // first plan: hover thrusts at x
+//   loop: ctrl.setReference(k, ref_k) for k = 0..N;     // from the planner
+//         ctrl.setFeatureFromCamera(j, s_j, x);         // from the feature EKF
+//         ctrl.prepare();  x = measure();  ctrl.feedback(x);  send(ctrl.command());
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "pnmpc/control/gtmr_ocp.hpp"
+#include "pnmpc/core/rti.hpp"
+#include "pnmpc/model/gtmr.hpp"
+
+namespace pnmpc {
+
+/// One node of the reference trajectory: position and attitude with their derivatives up to
+/// second order, as an external planner gives them (6b).
+struct ReferencePoint {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Quat q = quatIdentity();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d omega_dot = Eigen::Vector3d::Zero();
+};
+
+/// Statistics of the last control step.
+struct ControllerInfo {
+  Status status = Status::NotPrepared;
+  double prepare_time_us = 0.0;
+  double feedback_time_us = 0.0;
+  int qp_iterations = 0;  ///< feedback + predictive QP in prepare
+  bool softened = false;  ///< FoV rows were relaxed (exact L1) this step
+  double slack_total = 0.0;
+  bool command_clipped = false;  ///< u_0 was outside the rate bounds at the measured gamma
+  bool hover_fallback = false;   ///< no usable plan: u_0 steers the thrusts to hover
+  int failed_steps = 0;          ///< consecutive steps without a new plan
+  RtiInfo rti;                   ///< the driver's own statistics
+};
+
+template <int NumRotors, int NumPairs, int Horizon, bool StateDependentRates = false>
+class PerceptiveController {
+ public:
+  using Model = Gtmr<NumRotors>;
+  using Ocp = GtmrOcp<NumRotors, NumPairs, Horizon, StateDependentRates>;
+  using Solver = RtiSolver<Ocp>;
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  using Thrusts = typename Model::Thrusts;
+  using Param = typename Ocp::Param;
+  static constexpr int kHorizon = Horizon;
+  static constexpr int kNumPairs = NumPairs;
+  static constexpr int kNumRotors = NumRotors;
+
+  struct Config {
+    GtmrParameters vehicle;
+    double dt = 0.05;  ///< shooting interval [s]
+    int substeps = 1;  ///< RK4 steps per interval
+    GtmrWeights weights;
+    std::vector<CameraConfig> cameras;
+    std::vector<PairConfig> pairs;
+    int qp_max_iterations = 200;
+    double qp_time_budget_us = 0.0;  ///< <= 0: none
+    /// After this many consecutive steps without a new plan the previous plan is no longer
+    /// replayed: u_0 steers the thrusts towards the level-hover thrusts instead.
+    int max_plan_replay_steps = 10;
+    double hover_fallback_time_constant = 0.1;  ///< [s] of that steering
+    RtiSettings rti;                 ///< advanced: shift strategy, QP start, softening penalty
+  };
+
+  /// Invariant: model_, ocp_ and rti_ refer to each other and to nothing else; params_ holds
+  /// the reference of every node and features_ the world feature of every pair.
+  explicit PerceptiveController(const Config& config)
+      : model_(config.vehicle),
+        ocp_(model_, config.dt, config.substeps, config.weights, config.cameras, config.pairs),
+        rti_(ocp_, makeSettings(config)) {
+    for (int k = 0; k <= Horizon; ++k) setReference(k, ReferencePoint{});
+    for (int j = 0; j < NumPairs; ++j) setFeatureWorld(j, Eigen::Vector3d::UnitX());
+    if (config.max_plan_replay_steps < 0)
+      throw std::invalid_argument("max_plan_replay_steps: must be >= 0");
+    if (!(config.hover_fallback_time_constant > 0.0))
+      throw std::invalid_argument("hover_fallback_time_constant: must be > 0");
+    max_plan_replay_steps_ = config.max_plan_replay_steps;
+    hover_tau_ = config.hover_fallback_time_constant;
+    model_.hoverThrusts(quatIdentity(), hover_thrusts_);
+    reset(Model::makeState(Eigen::Vector3d::Zero(), quatIdentity(), hover_thrusts_));
+  }
+
+  // The OCP and the solver keep pointers to members: not copyable, not movable.
+  PerceptiveController(const PerceptiveController&) = delete;
+  PerceptiveController& operator=(const PerceptiveController&) = delete;
+
+  /// First plan: the state x held with zero thrust rates over the horizon.
+  void reset(const State& x) {
+    rti_.initialize(x, Input::Zero());
+    command_.setZero();
+    prepared_ = false;
+  }
+
+  /// Reference of node k (0..Horizon), for the horizon that starts at the next measurement.
+  void setReference(int k, const ReferencePoint& r) noexcept {
+    if (k < 0 || k > Horizon) return;
+    Param& p = params_[k];
+    p.template segment<3>(Ocp::kPp) = r.p;
+    p.template segment<4>(Ocp::kPq) = r.q;
+    p.template segment<3>(Ocp::kPv) = r.v;
+    p.template segment<3>(Ocp::kPw) = r.omega;
+    p.template segment<3>(Ocp::kPa) = r.a;
+    p.template segment<3>(Ocp::kPwd) = r.omega_dot;
+  }
+
+  /// World position (and velocity, for a moving target) of the feature of pair j; node k
+  /// predicts it at p + v k dt.
+  void setFeatureWorld(int j, const Eigen::Vector3d& p_world,
+                       const Eigen::Vector3d& v_world = Eigen::Vector3d::Zero()) noexcept {
+    if (j < 0 || j >= NumPairs) return;
+    feature_p_[j] = p_world;
+    feature_v_[j] = v_world;
+  }
+
+  /// The feature of pair j from its camera-frame estimate s (the EKF's state), turned into a
+  /// world position with the vehicle pose x and the camera extrinsics.
+  void setFeatureFromCamera(int j, const Eigen::Vector3d& s_camera, const State& x,
+                            const Eigen::Vector3d& v_world = Eigen::Vector3d::Zero()) noexcept {
+    if (j < 0 || j >= NumPairs) return;
+    const CameraExtrinsics& e = ocp_.pairExtrinsics(j);
+    const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(Model::kQ).normalized());
+    setFeatureWorld(j, x.template segment<3>(Model::kP) + R * (e.R_BC * s_camera + e.p_BC),
+                    v_world);
+  }
+
+  /// A lost feature: its pair keeps neither FoV rows nor perception cost until re-activated.
+  void setPairActive(int j, bool active) noexcept {
+    if (j >= 0 && j < NumPairs) ocp_.setPairActive(j, active);
+  }
+
+  /// Preparation phase: linearise and condense around the shifted plan (before measuring).
+  Status prepare() noexcept {
+    for (int k = 0; k <= Horizon; ++k) {
+      for (int j = 0; j < NumPairs; ++j) {
+        params_[k].template segment<3>(Ocp::kPfeat + 6 * j) =
+            feature_p_[j] + (k * ocp_.dt()) * feature_v_[j];
+        params_[k].template segment<3>(Ocp::kPfeat + 6 * j + 3) = feature_v_[j];
+      }
+      rti_.setParameter(k, params_[k]);
+    }
+    const Status s = rti_.prepare();
+    prepared_ = true;
+    info_.status = s;
+    return s;
+  }
+
+  /// Feedback phase: the QP for the measured x; the command is finite and inside the rate
+  /// bounds at the measured thrusts whatever the status.
+  Status feedback(const State& x) noexcept {
+    if (!prepared_) prepare();
+    prepared_ = false;
+    const Status s = rti_.feedback(x, command_);
+    const RtiInfo& ri = rti_.info();
+    info_.failed_steps = planUpdated(s) ? 0 : info_.failed_steps + 1;
+    info_.hover_fallback = info_.failed_steps > max_plan_replay_steps_;
+    if (info_.hover_fallback) hoverCommand(x);
+    // A plan that cannot be linearised is replaced by one at the measurement.
+    if ((s == Status::LinearizationFailed || info_.hover_fallback) && x.allFinite()) {
+      State xs = x;
+      xs.template segment<4>(Model::kQ).normalize();
+      if (xs.allFinite()) rti_.initialize(xs, Input::Zero());
+    }
+    info_.status = s;
+    info_.rti = ri;
+    info_.prepare_time_us = ri.prepare_time_us;
+    info_.feedback_time_us = ri.feedback_time_us;
+    info_.qp_iterations = ri.qp_iterations + ri.prepare_qp_iterations;
+    info_.softened = ri.softened;
+    info_.slack_total = ri.slack_total;
+    info_.command_clipped = clipCommand(x);
+    return s;
+  }
+
+  /// prepare() then feedback(x).
+  Status step(const State& x) noexcept {
+    prepare();
+    return feedback(x);
+  }
+
+  const Input& command() const noexcept { return command_; }
+  /// Predicted state of node k (0..Horizon) of the current plan; its gamma is the thrust.
+  const State& predictedState(int k) const noexcept { return rti_.states()[k]; }
+  const Input& predictedInput(int k) const noexcept { return rti_.inputs()[k]; }
+  const ControllerInfo& info() const noexcept { return info_; }
+  const Model& model() const noexcept { return model_; }
+  const Ocp& ocp() const noexcept { return ocp_; }
+  const Solver& solver() const noexcept { return rti_; }
+
+ private:
+  static RtiSettings makeSettings(const Config& c) {
+    if (c.qp_max_iterations < 1)
+      throw std::invalid_argument("qp_max_iterations: must be >= 1, got " +
+                                  std::to_string(c.qp_max_iterations));
+    RtiSettings s = c.rti;
+    s.qp.max_iterations = c.qp_max_iterations;
+    s.qp.time_budget_us = c.qp_time_budget_us;
+    return s;
+  }
+
+  // First-order steering of every thrust towards its level-hover value.
+  void hoverCommand(const State& x) noexcept {
+    for (int i = 0; i < NumRotors; ++i) {
+      const double g = x(Model::kG + i);
+      command_(i) = std::isfinite(g) ? (hover_thrusts_(i) - g) / hover_tau_ : 0.0;
+    }
+  }
+
+  // Keeps u_0 finite and inside (7f) at the measured thrusts (zero when x itself is unusable).
+  bool clipCommand(const State& x) noexcept {
+    bool clipped = false;
+    const auto& l = model_.parameters().limits;
+    for (int i = 0; i < NumRotors; ++i) {
+      double g = x(Model::kG + i);
+      if (!std::isfinite(g)) g = 0.5 * (l.gamma_min[i] + l.gamma_max[i]);
+      double lo, hi, dlo, dhi;
+      l.rateBounds(i, g, lo, hi, dlo, dhi);
+      const double u = std::isfinite(command_(i)) ? command_(i) : 0.0;
+      const double clamped = std::min(std::max(u, lo), hi);
+      if (clamped != command_(i)) clipped = true;
+      command_(i) = clamped;
+    }
+    return clipped;
+  }
+
+  Model model_;
+  Ocp ocp_;
+  Solver rti_;
+  std::array<Param, Horizon + 1> params_{};
+  std::array<Eigen::Vector3d, (NumPairs > 0 ? NumPairs : 1)> feature_p_{}, feature_v_{};
+  Input command_ = Input::Zero();
+  Thrusts hover_thrusts_ = Thrusts::Zero();
+  int max_plan_replay_steps_ = 10;
+  double hover_tau_ = 0.1;
+  ControllerInfo info_;
+  bool prepared_ = false;
+};
+
+}  // namespace pnmpc
