@@ -1,0 +1,851 @@
+// Dense active-set QP solver: min 1/2 z'Hz + h'z  s.t.  lb <= z <= ub,  lbA <= A z <= ubA.
+//
+// Method: the dual active-set method of Goldfarb and Idnani (Math. Prog. 27, 1983), as in
+// quadprog and qpmad, in a range-space form. Why this method for pnmpc:
+//  * In RTI, H and A change every step. A dual method needs only H = L L' and, per iteration,
+//    one product with A (to find the most violated row) plus work on the rows that enter the
+//    working set. Methods that form A H^-1 A' or A L^-T for all rows (DAQP, a primal method's
+//    null-space set-up) pay O(m n^2) per new matrix pair; this one pays O(n^3/3) + O(m n).
+//  * Its iterates are optimal for a relaxed problem, so it needs no feasible starting point
+//    (no phase 1), and infeasibility is proven by a dual ray (a violated constraint that is a
+//    non-negative combination of the working set).
+//  * Warm start = rebuild the factorisation of a stored working set; hot start (only vectors
+//    change) = reuse everything, O(n^2) to recompute the primal-dual point.
+//
+// Factorisation (invariant of the class, with q = working-set size and N = [n_1..n_q] the
+// working-set normals, each signed so that constraint k reads n_k'z >= b_k):
+//     H + delta I = L L',   Linv = L^-1 (stored explicitly, lower triangular),
+//     Linv N = Q1 R,        Q1 (n x q) orthonormal columns, R (q x q) upper triangular.
+// Goldfarb-Idnani's J = L^-T [Q1 Q2] is kept implicitly: for a normal n_p, v = Linv n_p,
+// d1 = Q1'v, w = v - Q1 d1 (= Q2 Q2'v, computed with one re-orthogonalisation when needed),
+// primal step s = Linv' w (= J2 d2), dual step r = R^-1 d1, and n_p's is |w|^2. Adding a
+// constraint appends the column w/|w| to Q1 and [d1; |w|] to R (O(n)); dropping one restores R
+// with Givens rotations that are applied to Q1 as well. Bounds are cheap: Linv e_j is a column
+// of Linv with zeros above j; rows cost one triangular product.
+//
+// Scaling: rows are scaled to unit Euclidean norm (and their duals unscaled on output), so that
+// tolerances are meaningful for rows of norm 7e-5 as well as 1e3.
+// Singular (PSD) H: delta = psd_regularisation * max(1, max diag H) is added and the problem is
+// solved by proximal-point iterations z+ = argmin f(z) + delta/2 |z - z_k|^2, each a hot start
+// with the same working set; they stop when delta |z+ - z_k| is below proximal_tol, which is the
+// stationarity residual of the original problem. Without singularity delta = 0 and one round.
+//
+// Allocation: all workspace is sized in the constructor; solve() and solveHot() allocate
+// nothing and throw nothing (fixed sizes use fixed Eigen storage up to
+// EIGEN_STACK_ALLOCATION_LIMIT, dynamic storage allocated at construction above it).
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+#include "pnmpc/core/qp/qp_types.hpp"
+
+namespace pnmpc::qp {
+namespace detail {
+
+// Fixed storage when the matrix fits Eigen's static-allocation limit, dynamic otherwise.
+template <typename Scalar, int Rows, int Cols, int Options>
+struct MatrixStorage {
+  static constexpr bool kFixed =
+      Rows != Eigen::Dynamic && Cols != Eigen::Dynamic &&
+      static_cast<long>(Rows) * static_cast<long>(Cols) * static_cast<long>(sizeof(Scalar)) <=
+          static_cast<long>(EIGEN_STACK_ALLOCATION_LIMIT);
+  static constexpr int kOptions = (Cols == 1 && Rows != 1) ? Eigen::ColMajor : Options;
+  using type = std::conditional_t<kFixed, Eigen::Matrix<Scalar, Rows, Cols, kOptions>,
+                                  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, kOptions>>;
+};
+
+constexpr int sumSizes(int a, int b) {
+  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
+}
+
+}  // namespace detail
+
+template <int NV = Eigen::Dynamic, int NC = Eigen::Dynamic, typename Scalar = double>
+class ActiveSetQp {
+ public:
+  static constexpr int kNumVars = NV;
+  static constexpr int kNumRows = NC;
+  static constexpr int kNumConstraints = detail::sumSizes(NV, NC);
+  using Vector = Eigen::Matrix<Scalar, NV, 1>;
+  using RowVector = Eigen::Matrix<Scalar, NC, 1>;
+  using ConstraintVector = Eigen::Matrix<Scalar, kNumConstraints, 1>;
+  using WorkingSet = Eigen::Matrix<int, kNumConstraints, 1>;
+  using SquareMatrix = typename detail::MatrixStorage<Scalar, NV, NV, Eigen::ColMajor>::type;
+  using RowMatrix = typename detail::MatrixStorage<Scalar, NC, NV, Eigen::RowMajor>::type;
+
+  /// Working-set codes, per bound then per row.
+  static constexpr int kLower = -1, kInactive = 0, kUpper = 1, kEquality = 2;
+
+  explicit ActiveSetQp(int nv = NV, int nc = NC, const QpSettings& settings = {})
+      : n_(nv), m_(nc), settings_(settings) {
+    if (n_ < 1 || m_ < 0 || (NV != Eigen::Dynamic && n_ != NV) ||
+        (NC != Eigen::Dynamic && m_ != NC)) {
+      n_ = NV == Eigen::Dynamic ? 1 : NV;
+      m_ = NC == Eigen::Dynamic ? 0 : NC;
+      sizes_ok_ = false;
+    }
+    const int n = n_, m = m_;
+    H_.setZero(n, n);
+    L_ = Eigen::LLT<SquareMatrix, Eigen::Lower>(n);
+    Lwork_.setZero(n, n);
+    Linv_.setZero(n, n);
+    Q_.setZero(n, n);
+    R_.setZero(n, n);
+    A_.setZero(m, n);
+    row_scale_.setZero(m);
+    h_.setZero(n);
+    h_eff_.setZero(n);
+    lb_.setZero(n);
+    ub_.setZero(n);
+    lbA_.setZero(m);
+    ubA_.setZero(m);
+    z_.setZero(n);
+    z_prev_.setZero(n);
+    Az_.setZero(m);
+    yb_.setZero(n);
+    yc_.setZero(m);
+    v_.setZero(n);
+    w_.setZero(n);
+    s_.setZero(n);
+    d1_.setZero(n);
+    r_.setZero(n);
+    u_.setZero(n);
+    tmp_.setZero(n);
+    tmp2_.setZero(n);
+    active_.setZero(n);
+    active_sign_.setZero(n);
+    ws_.setZero(n + m);
+    in_set_.setZero(n + m);
+  }
+
+  const QpSettings& settings() const noexcept { return settings_; }
+  QpSettings& settings() noexcept { return settings_; }
+  int numVariables() const noexcept { return n_; }
+  int numRows() const noexcept { return m_; }
+
+  /// New H and A (factorised here). Warm-starts from the stored working set (last solve or
+  /// setWorkingSet()) when there is one, else cold. H: only the lower triangle is read.
+  template <typename DH, typename Dh, typename DA, typename Dlb, typename Dub, typename DlbA,
+            typename DubA>
+  QpStatus solve(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<Dh>& h,
+                 const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<Dlb>& lb,
+                 const Eigen::MatrixBase<Dub>& ub, const Eigen::MatrixBase<DlbA>& lbA,
+                 const Eigen::MatrixBase<DubA>& ubA) noexcept {
+    const auto t0 = Clock::now();
+    start_ = t0;
+    resetInfo();
+    has_factor_ = false;
+    if (!sizes_ok_ || H.rows() != n_ || H.cols() != n_ || A.rows() != m_ ||
+        (m_ > 0 && A.cols() != n_)) {
+      return finish(QpStatus::InvalidInput, t0);
+    }
+    if (!H.allFinite() || !A.allFinite()) return finish(QpStatus::InvalidInput, t0);
+    H_ = H;
+    A_ = A;
+    QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
+    if (st != QpStatus::Optimal) return finish(st, t0);
+    scaleRows();
+    st = factorise();
+    if (st != QpStatus::Optimal) return finish(st, t0);
+    has_factor_ = true;
+    info_.warm_started = has_ws_;
+    if (!has_ws_) ws_.setZero();
+    sanitiseWorkingSet();
+    return finish(run(/*reuse_factor=*/false), t0);
+  }
+
+  /// Hot start: H and A of the last solve(); h and all bounds may change. Reuses the Cholesky
+  /// factor and, when the working set is still valid, its QR factor.
+  template <typename Dh, typename Dlb, typename Dub, typename DlbA, typename DubA>
+  QpStatus solveHot(const Eigen::MatrixBase<Dh>& h, const Eigen::MatrixBase<Dlb>& lb,
+                    const Eigen::MatrixBase<Dub>& ub, const Eigen::MatrixBase<DlbA>& lbA,
+                    const Eigen::MatrixBase<DubA>& ubA) noexcept {
+    const auto t0 = Clock::now();
+    start_ = t0;
+    resetInfo();
+    if (!has_factor_) return finish(QpStatus::InvalidInput, t0);
+    QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
+    if (st != QpStatus::Optimal) return finish(st, t0);
+    for (int i = 0; i < m_; ++i) {
+      if (row_scale_(i) == 0) continue;  // zero rows keep their bounds unscaled
+      lbA_(i) *= row_scale_(i);
+      ubA_(i) *= row_scale_(i);
+    }
+    info_.warm_started = has_ws_;
+    if (!has_ws_) ws_.setZero();
+    const bool unchanged = sanitiseWorkingSet();
+    return finish(run(/*reuse_factor=*/unchanged && qr_valid_), t0);
+  }
+
+  /// Primal solution z.
+  const Vector& primal() const noexcept { return z_; }
+  /// Bound multipliers yb and row multipliers yc with H z + h = yb + A' yc, y > 0 at an active
+  /// lower bound, y < 0 at an active upper bound (rows in the caller's scaling).
+  const Vector& dualBounds() const noexcept { return yb_; }
+  const RowVector& dualRows() const noexcept { return yc_; }
+  const QpInfo& info() const noexcept { return info_; }
+
+  /// Working set after the last solve: kLower, kInactive, kUpper or kEquality per bound then row.
+  const WorkingSet& workingSet() const noexcept { return ws_; }
+  /// Warm start the next solve()/solveHot() from a user's working set (entries other than the
+  /// four codes count as inactive). Dependent or now-invalid entries are dropped by the solver.
+  template <typename D>
+  bool setWorkingSet(const Eigen::MatrixBase<D>& ws) noexcept {
+    if (ws.size() != n_ + m_) return false;
+    for (int i = 0; i < n_ + m_; ++i) {
+      const int c = ws(i);
+      ws_(i) = (c == kLower || c == kUpper || c == kEquality) ? c : kInactive;
+    }
+    has_ws_ = true;
+    qr_valid_ = false;
+    return true;
+  }
+  /// Forget the working set: the next solve starts cold.
+  void resetWorkingSet() noexcept {
+    ws_.setZero();
+    has_ws_ = false;
+    qr_valid_ = false;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  using IntVector = Eigen::Matrix<int, NV, 1>;
+  using SignVector = Eigen::Matrix<signed char, NV, 1>;
+  static constexpr Scalar kInf = std::numeric_limits<Scalar>::infinity();
+
+  // ---- data loading -------------------------------------------------------------------------
+  template <typename Dh, typename Dlb, typename Dub, typename DlbA, typename DubA>
+  QpStatus loadVectors(const Eigen::MatrixBase<Dh>& h, const Eigen::MatrixBase<Dlb>& lb,
+                       const Eigen::MatrixBase<Dub>& ub, const Eigen::MatrixBase<DlbA>& lbA,
+                       const Eigen::MatrixBase<DubA>& ubA) noexcept {
+    if (h.size() != n_ || lb.size() != n_ || ub.size() != n_ || lbA.size() != m_ ||
+        ubA.size() != m_) {
+      return QpStatus::InvalidInput;
+    }
+    if (!h.allFinite()) return QpStatus::InvalidInput;
+    h_ = h;
+    lb_ = lb;
+    ub_ = ub;
+    lbA_ = lbA;
+    ubA_ = ubA;
+    for (int j = 0; j < n_; ++j) {
+      if (!boundsValid(lb_(j), ub_(j))) return QpStatus::InvalidInput;
+    }
+    for (int i = 0; i < m_; ++i) {
+      if (!boundsValid(lbA_(i), ubA_(i))) return QpStatus::InvalidInput;
+    }
+    return QpStatus::Optimal;
+  }
+
+  static bool boundsValid(Scalar lo, Scalar hi) noexcept {
+    if (std::isnan(lo) || std::isnan(hi)) return false;
+    if (lo == kInf || hi == -kInf) return false;
+    return lo <= hi;
+  }
+
+  void scaleRows() noexcept {
+    Scalar max_norm = 0;
+    for (int i = 0; i < m_; ++i) {
+      const Scalar nrm = A_.row(i).norm();
+      row_scale_(i) = nrm;
+      if (nrm > max_norm) max_norm = nrm;
+    }
+    const Scalar zero_tol = Scalar(1e-14) * (max_norm > 1 ? max_norm : Scalar(1));
+    for (int i = 0; i < m_; ++i) {
+      const Scalar nrm = row_scale_(i);
+      if (nrm <= zero_tol) {
+        row_scale_(i) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
+        A_.row(i).setZero();
+      } else {
+        row_scale_(i) = Scalar(1) / nrm;
+        A_.row(i) *= row_scale_(i);
+        lbA_(i) *= row_scale_(i);
+        ubA_(i) *= row_scale_(i);
+      }
+    }
+  }
+
+  // ---- factorisation of H -------------------------------------------------------------------
+  QpStatus factorise() noexcept {
+    Scalar max_diag = 0;
+    for (int j = 0; j < n_; ++j) max_diag = std::max(max_diag, std::abs(H_(j, j)));
+    const Scalar scale = std::max(Scalar(1), max_diag);
+    delta_ = 0;
+    Lwork_ = H_;
+    L_.compute(Lwork_);
+    bool ok = L_.info() == Eigen::Success;
+    if (ok) {
+      // Treat near-singular pivots as singular: pivot^2 below 1e-10 * scale.
+      const auto& LL = L_.matrixLLT();
+      for (int j = 0; j < n_; ++j) {
+        if (!(LL(j, j) * LL(j, j) > Scalar(1e-10) * scale)) ok = false;
+      }
+    }
+    if (!ok) {
+      delta_ = Scalar(settings_.psd_regularisation) * scale;
+      if (!(delta_ > 0)) return QpStatus::NumericalFailure;
+      Lwork_ = H_;
+      Lwork_.diagonal().array() += delta_;
+      L_.compute(Lwork_);
+      if (L_.info() != Eigen::Success) return QpStatus::NumericalFailure;
+    }
+    // Linv = L^-1 by forward substitution, column by column (column j is zero above j).
+    const auto& LL = L_.matrixLLT();
+    Linv_.setZero();
+    for (int j = 0; j < n_; ++j) {
+      Linv_(j, j) = Scalar(1);
+      for (int k = j; k < n_; ++k) {
+        const Scalar x = Linv_(k, j) / LL(k, k);
+        Linv_(k, j) = x;
+        const int rest = n_ - k - 1;
+        if (rest > 0 && x != 0) Linv_.col(j).tail(rest) -= x * LL.col(k).tail(rest);
+      }
+    }
+    if (!Linv_.allFinite()) return QpStatus::NumericalFailure;
+    info_.regularisation = double(delta_);
+    qr_valid_ = false;
+    return QpStatus::Optimal;
+  }
+
+  // ---- constraint helpers -------------------------------------------------------------------
+  Scalar lowerOf(int c) const noexcept { return c < n_ ? lb_(c) : lbA_(c - n_); }
+  Scalar upperOf(int c) const noexcept { return c < n_ ? ub_(c) : ubA_(c - n_); }
+  bool isZeroRow(int c) const noexcept { return c >= n_ && row_scale_(c - n_) == 0; }
+  // Right-hand side b of n'z >= b for the given side (+1 lower, -1 upper).
+  Scalar rhsOf(int c, int sign) const noexcept { return sign > 0 ? lowerOf(c) : -upperOf(c); }
+  Scalar valueOf(int c) const noexcept { return c < n_ ? z_(c) : Az_(c - n_); }
+  Scalar rowDot(int c, const Vector& x) const noexcept {
+    return c < n_ ? x(c) : A_.row(c - n_).dot(x.transpose());
+  }
+  static Scalar tolScale(Scalar b) noexcept {
+    const Scalar a = std::abs(b);
+    return a > 1 ? a : Scalar(1);
+  }
+
+  // v_ = Linv * sign * n_c.
+  void transformNormal(int c, int sign) noexcept {
+    if (c < n_) {
+      v_.head(c).setZero();
+      v_.tail(n_ - c) = Scalar(sign) * Linv_.col(c).tail(n_ - c);
+    } else {
+      v_.noalias() = Linv_.template triangularView<Eigen::Lower>() * A_.row(c - n_).transpose();
+      if (sign < 0) v_ = -v_;
+    }
+  }
+
+  // From v_: d1_ = Q1'v, w_ = v - Q1 d1 (re-orthogonalised once when much was removed).
+  // Returns |w|^2; sets v_norm2_.
+  Scalar project() noexcept {
+    v_norm2_ = v_.squaredNorm();
+    if (q_ == 0) {
+      w_ = v_;
+      return v_norm2_;
+    }
+    auto Q1 = Q_.leftCols(q_);
+    d1_.head(q_).noalias() = Q1.transpose() * v_;
+    w_ = v_;
+    w_.noalias() -= Q1 * d1_.head(q_);
+    Scalar wn2 = w_.squaredNorm();
+    if (wn2 < Scalar(0.25) * v_norm2_) {
+      tmp2_.head(q_).noalias() = Q1.transpose() * w_;
+      w_.noalias() -= Q1 * tmp2_.head(q_);
+      d1_.head(q_) += tmp2_.head(q_);
+      wn2 = w_.squaredNorm();
+    }
+    return wn2;
+  }
+
+  bool dependent(Scalar wn2) const noexcept {
+    const Scalar tol = Scalar(settings_.dependency_tol);
+    return !(wn2 > tol * tol * v_norm2_) || v_norm2_ == 0;
+  }
+
+  // Append the constraint whose projection is in v_/d1_/w_ (|w|^2 = wn2) to the factorisation.
+  void appendConstraint(int c, int sign, Scalar wn2, Scalar multiplier) noexcept {
+    const Scalar wn = std::sqrt(wn2);
+    Q_.col(q_) = w_ / wn;
+    if (q_ > 0) R_.col(q_).head(q_) = d1_.head(q_);
+    R_(q_, q_) = wn;
+    active_(q_) = c;
+    active_sign_(q_) = static_cast<signed char>(sign);
+    u_(q_) = multiplier;
+    ++q_;
+  }
+
+  // Remove working-set entry k; Givens rotations restore R, applied to Q1 as well.
+  void removeConstraint(int k) noexcept {
+    for (int j = k; j + 1 < q_; ++j) {
+      R_.col(j).head(j + 2) = R_.col(j + 1).head(j + 2);
+      active_(j) = active_(j + 1);
+      active_sign_(j) = active_sign_(j + 1);
+      u_(j) = u_(j + 1);
+    }
+    for (int j = k; j + 1 < q_; ++j) {
+      // M = [c s; -s c] zeroes R(j+1, j); R <- M R, Q1 <- Q1 M'.
+      const Scalar a0 = R_(j, j), b0 = R_(j + 1, j);
+      const Scalar rr = std::hypot(a0, b0);
+      const Scalar cs = rr > 0 ? a0 / rr : Scalar(1), sn = rr > 0 ? b0 / rr : Scalar(0);
+      R_(j, j) = rr;
+      R_(j + 1, j) = 0;
+      const int rest = q_ - 1 - (j + 1);
+      if (rest > 0) {
+        auto top = R_.row(j).segment(j + 1, rest);
+        auto bot = R_.row(j + 1).segment(j + 1, rest);
+        for (int c = 0; c < rest; ++c) {
+          const Scalar a = top(c), b = bot(c);
+          top(c) = cs * a + sn * b;
+          bot(c) = -sn * a + cs * b;
+        }
+      }
+      tmp2_ = Q_.col(j);
+      Q_.col(j) = cs * tmp2_ + sn * Q_.col(j + 1);
+      Q_.col(j + 1) = cs * Q_.col(j + 1) - sn * tmp2_;
+    }
+    --q_;
+    R_.col(q_).setZero();
+    R_.row(q_).setZero();
+  }
+
+  // ---- the primal-dual point of the working set ---------------------------------------------
+  // z = Linv' (-(g - Q1 c1) + Q1 y), u = R^-1 (y + c1), g = Linv h, c1 = Q1' g, R' y = b_W.
+  void computePoint() noexcept {
+    s_.noalias() = Linv_.template triangularView<Eigen::Lower>() * h_eff_;  // g
+    if (q_ > 0) {
+      auto Q1 = Q_.leftCols(q_);
+      d1_.head(q_).noalias() = Q1.transpose() * s_;  // c1
+      for (int k = 0; k < q_; ++k) r_(k) = rhsOf(active_(k), active_sign_(k));
+      R_.topLeftCorner(q_, q_).transpose().template triangularView<Eigen::Lower>().solveInPlace(
+          r_.head(q_));  // y
+      tmp2_.head(q_) = d1_.head(q_) + r_.head(q_);
+      w_ = -s_;
+      w_.noalias() += Q1 * tmp2_.head(q_);
+      u_.head(q_) = tmp2_.head(q_);
+      R_.topLeftCorner(q_, q_).template triangularView<Eigen::Upper>().solveInPlace(u_.head(q_));
+    } else {
+      w_ = -s_;
+    }
+    z_.noalias() = Linv_.transpose().template triangularView<Eigen::Upper>() * w_;
+    updateAz();
+  }
+
+  void updateAz() noexcept {
+    if (m_ > 0) Az_.noalias() = A_ * z_;
+  }
+
+  // ---- working set bookkeeping ----------------------------------------------------------------
+  // Make ws_ consistent with the current bounds. Returns true when nothing had to change and the
+  // factorised set equals ws_ (the hot-start QR can be reused).
+  bool sanitiseWorkingSet() noexcept {
+    bool unchanged = true;
+    for (int c = 0; c < n_ + m_; ++c) {
+      const Scalar lo = lowerOf(c), hi = upperOf(c);
+      int code = ws_(c);
+      if (isZeroRow(c)) {
+        code = kInactive;
+      } else if (lo == hi) {
+        code = kEquality;
+      } else if (code == kEquality) {
+        code = kInactive;
+      } else if (code == kLower && lo == -kInf) {
+        code = kInactive;
+      } else if (code == kUpper && hi == kInf) {
+        code = kInactive;
+      }
+      if (code != ws_(c)) {
+        unchanged = false;
+        ws_(c) = code;
+      }
+    }
+    return unchanged;
+  }
+
+  // Rebuild the QR factor for ws_: equalities first, then the stored inequalities; a dependent
+  // entry is dropped from the set (an inconsistent dependent equality is found later as a
+  // violated constraint, with its certificate).
+  void rebuild() noexcept {
+    q_ = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int c = 0; c < n_ + m_; ++c) {
+        const int code = ws_(c);
+        if (code == kInactive || (pass == 0) != (code == kEquality)) continue;
+        if (q_ >= n_) {
+          ws_(c) = code == kEquality ? kEquality : kInactive;
+          continue;
+        }
+        const int sign = code == kUpper ? -1 : 1;
+        transformNormal(c, sign);
+        const Scalar wn2 = project();
+        if (dependent(wn2)) {
+          if (code != kEquality) ws_(c) = kInactive;
+          continue;
+        }
+        appendConstraint(c, sign, wn2, Scalar(0));
+      }
+    }
+    qr_valid_ = true;
+  }
+
+  void syncWorkingSetCodes() noexcept {
+    for (int c = 0; c < n_ + m_; ++c) {
+      if (ws_(c) != kEquality) ws_(c) = kInactive;
+    }
+    for (int k = 0; k < q_; ++k) {
+      const int c = active_(k);
+      if (ws_(c) != kEquality) ws_(c) = active_sign_(k) > 0 ? kLower : kUpper;
+    }
+  }
+
+  bool isEqualityEntry(int k) const noexcept {
+    const int c = active_(k);
+    return lowerOf(c) == upperOf(c);
+  }
+
+  // Drop inequalities with negative multipliers (most negative first) until the working-set
+  // point is dual feasible: the start point of the dual method.
+  void dropNegativeMultipliers() noexcept {
+    for (;;) {
+      int worst = -1;
+      Scalar most = 0;
+      for (int k = 0; k < q_; ++k) {
+        if (isEqualityEntry(k)) continue;
+        if (u_(k) < most) {
+          most = u_(k);
+          worst = k;
+        }
+      }
+      if (worst < 0) return;
+      removeConstraint(worst);
+      ++info_.iterations;
+      computePoint();
+    }
+  }
+
+  // ---- the dual active-set iterations -------------------------------------------------------
+  bool outOfBudget() noexcept {
+    if (info_.iterations >= settings_.max_iterations) return true;
+    if (settings_.time_budget_us > 0 && (info_.iterations & 3) == 0) {
+      const double us = std::chrono::duration<double, std::micro>(Clock::now() - start_).count();
+      if (us > settings_.time_budget_us) return true;
+    }
+    return false;
+  }
+
+  // Most violated inactive constraint (relative violation); returns false if none.
+  bool mostViolated(int* c_out, int* sign_out, Scalar* viol_out) const noexcept {
+    const Scalar tol = Scalar(settings_.feasibility_tol);
+    Scalar best = 0;
+    int best_c = -1, best_sign = 0;
+    auto consider = [&](int c, Scalar val) {
+      const Scalar lo = lowerOf(c), hi = upperOf(c);
+      const Scalar vlo = lo - val, vhi = val - hi;
+      if (vlo > tol * tolScale(lo)) {
+        const Scalar rel = vlo / tolScale(lo);
+        if (rel > best) {
+          best = rel;
+          best_c = c;
+          best_sign = 1;
+        }
+      } else if (vhi > tol * tolScale(hi)) {
+        const Scalar rel = vhi / tolScale(hi);
+        if (rel > best) {
+          best = rel;
+          best_c = c;
+          best_sign = -1;
+        }
+      }
+    };
+    for (int j = 0; j < n_; ++j) {
+      const int code = ws_(j);
+      if (code == kLower || code == kUpper || (code == kEquality && in_set_(j))) continue;
+      consider(j, z_(j));
+    }
+    for (int i = 0; i < m_; ++i) {
+      const int c = n_ + i;
+      const int code = ws_(c);
+      if (code == kLower || code == kUpper || (code == kEquality && in_set_(c))) continue;
+      if (row_scale_(i) == 0) {
+        // a zero row: 0 must lie in [lbA, ubA] (already scaled: unscaled values kept).
+        consider(c, Scalar(0));
+        continue;
+      }
+      consider(c, Az_(i));
+    }
+    if (best_c < 0) return false;
+    *c_out = best_c;
+    *sign_out = best_sign;
+    *viol_out = rhsOf(best_c, best_sign) - best_sign * valueOf(best_c);
+    return true;
+  }
+
+  // Checks the infeasibility certificate n_p = N r (r_k <= 0 on inequalities), b_p > r'b_W.
+  bool certifyInfeasible(int p, int sign) noexcept {
+    if (isZeroRow(p)) return true;  // 0 >= b_p > 0 (or 0 <= b_p < 0)
+    tmp_.setZero();
+    if (p < n_) {
+      tmp_(p) = Scalar(sign);
+    } else {
+      tmp_ = Scalar(sign) * A_.row(p - n_).transpose();
+    }
+    Scalar combo_rhs = 0, scale = 1;
+    for (int k = 0; k < q_; ++k) {
+      const int c = active_(k);
+      const Scalar coef = r_(k) * Scalar(active_sign_(k));
+      if (c < n_) {
+        tmp_(c) -= coef;
+      } else {
+        tmp_.noalias() -= coef * A_.row(c - n_).transpose();
+      }
+      combo_rhs += r_(k) * rhsOf(c, active_sign_(k));
+      scale = std::max(scale, std::abs(r_(k)));
+    }
+    const Scalar bp = rhsOf(p, sign);
+    const Scalar resid = tmp_.template lpNorm<Eigen::Infinity>();
+    const Scalar gap = bp - combo_rhs;
+    return resid <= Scalar(1e-8) * scale && gap > Scalar(settings_.feasibility_tol) * tolScale(bp);
+  }
+
+  // Goldfarb-Idnani main loop from the current (dual feasible) working-set point.
+  QpStatus iterate() noexcept {
+    for (;;) {
+      int p = -1, sign = 0;
+      Scalar viol = 0;
+      if (!mostViolated(&p, &sign, &viol)) return QpStatus::Optimal;
+      if (isZeroRow(p)) return QpStatus::Infeasible;
+      Scalar up = 0;  // multiplier of the entering constraint
+      for (;;) {
+        if (outOfBudget()) return QpStatus::IterationLimit;
+        transformNormal(p, sign);
+        const Scalar wn2 = project();
+        const bool dep = dependent(wn2);
+        if (q_ > 0) {
+          r_.head(q_) = d1_.head(q_);
+          R_.topLeftCorner(q_, q_).template triangularView<Eigen::Upper>().solveInPlace(
+              r_.head(q_));
+        }
+        // Dual ratio test over the inequalities of the working set.
+        Scalar rmax = 0;
+        for (int k = 0; k < q_; ++k) rmax = std::max(rmax, std::abs(r_(k)));
+        const Scalar rtol = Scalar(1e-13) * std::max(Scalar(1), rmax);
+        Scalar t1 = kInf;
+        int kb = -1;
+        for (int k = 0; k < q_; ++k) {
+          if (r_(k) <= rtol || isEqualityEntry(k)) continue;
+          const Scalar ratio = std::max(Scalar(0), u_(k)) / r_(k);
+          if (ratio < t1 || (ratio == t1 && kb >= 0 && r_(k) > r_(kb))) {
+            t1 = ratio;
+            kb = k;
+          }
+        }
+        const Scalar t2 = dep ? kInf : viol / wn2;
+        if (kb < 0 && dep) {
+          return certifyInfeasible(p, sign) ? QpStatus::Infeasible : QpStatus::NumericalFailure;
+        }
+        ++info_.iterations;
+        if (dep) {  // no primal progress possible: pure dual step, drop the blocking entry
+          if (q_ > 0) u_.head(q_) -= t1 * r_.head(q_);
+          up += t1;
+          dropEntry(kb);
+          continue;
+        }
+        const Scalar t = std::min(t1, t2);
+        s_.noalias() = Linv_.transpose().template triangularView<Eigen::Upper>() * w_;
+        z_ += t * s_;
+        if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
+        up += t;
+        if (t2 <= t1) {
+          appendConstraint(p, sign, wn2, up);
+          markEntered(p, sign);
+          updateAz();
+          break;
+        }
+        dropEntry(kb);
+        updateAz();
+        viol = rhsOf(p, sign) - Scalar(sign) * valueOf(p);
+        if (!(viol > 0)) {  // satisfied by the partial step (round-off): add it if possible
+          if (up > 0) {
+            transformNormal(p, sign);
+            const Scalar wn2b = project();
+            if (!dependent(wn2b)) {
+              appendConstraint(p, sign, wn2b, up);
+              markEntered(p, sign);
+            }
+          }
+          break;
+        }
+      }
+    }
+  }
+
+  void dropEntry(int k) noexcept {
+    const int c = active_(k);
+    if (ws_(c) != kEquality) ws_(c) = kInactive;
+    in_set_(c) = 0;
+    removeConstraint(k);
+  }
+  void markEntered(int c, int sign) noexcept {
+    if (ws_(c) != kEquality) ws_(c) = sign > 0 ? kLower : kUpper;
+    in_set_(c) = 1;
+  }
+
+  // One full solve from ws_ (rebuilt unless reuse_factor), with proximal rounds for PSD H.
+  QpStatus run(bool reuse_factor) noexcept {
+    // Zero rows are checked directly: 0 in [lbA, ubA] or a one-line certificate.
+    for (int i = 0; i < m_; ++i) {
+      if (row_scale_(i) != 0) continue;
+      const Scalar tol = Scalar(settings_.feasibility_tol);
+      if (lbA_(i) > tol * tolScale(lbA_(i)) || ubA_(i) < -tol * tolScale(ubA_(i))) {
+        z_.setZero();
+        return QpStatus::Infeasible;
+      }
+    }
+    info_.factorisation_reused = reuse_factor;
+    if (!reuse_factor) rebuild();
+    syncWorkingSetCodes();
+    refreshInSet();
+    h_eff_ = h_;
+    if (delta_ > 0) {
+      // First proximal centre: the previous solution when hot, else the origin.
+      if (!reuse_factor)
+        z_prev_.setZero();
+      else
+        z_prev_ = z_;
+      h_eff_.noalias() -= delta_ * z_prev_;
+    }
+    QpStatus st = QpStatus::Optimal;
+    for (int round = 0;; ++round) {
+      info_.proximal_iterations = round + 1;
+      computePoint();
+      dropNegativeMultipliers();
+      st = iterate();
+      if (st != QpStatus::Optimal || delta_ == 0) break;
+      const Scalar step = (z_ - z_prev_).template lpNorm<Eigen::Infinity>();
+      const Scalar ref = std::max({Scalar(1), h_.template lpNorm<Eigen::Infinity>(),
+                                   (H_ * z_).template lpNorm<Eigen::Infinity>()});
+      if (delta_ * step <= Scalar(settings_.proximal_tol) * ref) break;
+      if (round + 1 >= settings_.max_proximal_iterations || outOfBudget()) {
+        st = QpStatus::IterationLimit;
+        break;
+      }
+      z_prev_ = z_;
+      h_eff_ = h_;
+      h_eff_.noalias() -= delta_ * z_prev_;
+    }
+    has_ws_ = true;
+    return st;
+  }
+
+  void refreshInSet() noexcept {
+    in_set_.setZero(n_ + m_);
+    for (int k = 0; k < q_; ++k) in_set_(active_(k)) = 1;
+  }
+
+  // ---- outputs ----------------------------------------------------------------------------
+  void resetInfo() noexcept {
+    info_ = QpInfo{};
+    info_.regularisation = double(delta_);
+  }
+
+  QpStatus finish(QpStatus st, Clock::time_point t0) noexcept {
+    info_.status = st;
+    if (st == QpStatus::InvalidInput) {
+      info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+      return st;
+    }
+    if (st == QpStatus::NumericalFailure && !has_factor_) {
+      has_ws_ = false;
+      info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+      return st;
+    }
+    computeOutputs();
+    if (st == QpStatus::NumericalFailure || st == QpStatus::Infeasible) {
+      // Do not warm start from a broken state.
+      qr_valid_ = false;
+    }
+    // Never label a point Optimal that fails the certificate.
+    if (st == QpStatus::Optimal) {
+      const double tol = 1e3 * settings_.feasibility_tol;
+      if (!(info_.primal_feasibility <= tol) || !(info_.dual_feasibility <= 1e-6) ||
+          !z_.allFinite()) {
+        info_.status = st = QpStatus::NumericalFailure;
+        qr_valid_ = false;
+      }
+    }
+    info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    return st;
+  }
+
+  // Duals (unscaled), objective and scaled KKT residuals of the current point.
+  void computeOutputs() noexcept {
+    yb_.setZero();
+    yc_.setZero();
+    tmp_.setZero();  // yb in scaled terms is yb itself; tmp_ accumulates A_s' yc_s
+    Scalar dual_inf = 0, comp = 0;
+    for (int k = 0; k < q_; ++k) {
+      const int c = active_(k);
+      const Scalar y = Scalar(active_sign_(k)) * u_(k);
+      if (!isEqualityEntry(k)) dual_inf = std::max(dual_inf, -u_(k));
+      const Scalar slack = Scalar(active_sign_(k)) * valueOf(c) - rhsOf(c, active_sign_(k));
+      comp = std::max(comp, std::abs(u_(k) * slack) / tolScale(rhsOf(c, active_sign_(k))));
+      if (c < n_) {
+        yb_(c) += y;
+      } else {
+        yc_(c - n_) += y;
+        tmp_.noalias() += y * A_.row(c - n_).transpose();
+      }
+    }
+    tmp2_.noalias() = H_.template selfadjointView<Eigen::Lower>() * z_;
+    const Scalar obj = Scalar(0.5) * z_.dot(tmp2_) + h_.dot(z_);
+    const Scalar ref = std::max(
+        {Scalar(1), tmp2_.template lpNorm<Eigen::Infinity>(), h_.template lpNorm<Eigen::Infinity>(),
+         yb_.template lpNorm<Eigen::Infinity>(), tmp_.template lpNorm<Eigen::Infinity>()});
+    tmp2_ += h_;
+    tmp2_ -= yb_;
+    tmp2_ -= tmp_;
+    Scalar primal = 0;
+    for (int j = 0; j < n_; ++j) {
+      primal = std::max(primal, (lb_(j) - z_(j)) / tolScale(lb_(j)));
+      primal = std::max(primal, (z_(j) - ub_(j)) / tolScale(ub_(j)));
+    }
+    for (int i = 0; i < m_; ++i) {
+      const Scalar val = row_scale_(i) == 0 ? Scalar(0) : Az_(i);
+      primal = std::max(primal, (lbA_(i) - val) / tolScale(lbA_(i)));
+      primal = std::max(primal, (val - ubA_(i)) / tolScale(ubA_(i)));
+      yc_(i) *= row_scale_(i);  // unscale: A' yc = A_s' yc_s
+    }
+    info_.stationarity = double(tmp2_.template lpNorm<Eigen::Infinity>() / ref);
+    info_.primal_feasibility = double(primal);
+    info_.dual_feasibility = double(dual_inf);
+    info_.complementarity = double(comp);
+    info_.objective = double(obj);
+    info_.working_set_size = q_;
+  }
+
+  // ---- members ------------------------------------------------------------------------------
+  int n_, m_;
+  QpSettings settings_;
+  bool sizes_ok_ = true;
+  bool has_factor_ = false;  // L_, Linv_, A_ and row_scale_ belong to the last solve()
+  bool has_ws_ = false;      // ws_ holds a working set to warm start from
+  bool qr_valid_ = false;    // Q_, R_, active_ factorise the working set in ws_
+  int q_ = 0;
+  Scalar delta_ = 0;
+  Clock::time_point start_{};
+  QpInfo info_;
+
+  SquareMatrix H_, Lwork_, Linv_, Q_, R_;
+  Eigen::LLT<SquareMatrix, Eigen::Lower> L_;
+  RowMatrix A_;  // rows scaled to unit norm (zero rows stay zero)
+  RowVector row_scale_, lbA_, ubA_, Az_, yc_;
+  Vector h_, h_eff_, lb_, ub_, z_, z_prev_, yb_, v_, w_, s_, d1_, r_, u_, tmp_, tmp2_;
+  Scalar v_norm2_ = 0;
+  IntVector active_;
+  SignVector active_sign_;
+  WorkingSet ws_, in_set_;
+};
+
+}  // namespace pnmpc::qp

@@ -1,0 +1,43 @@
+// KKT certificate on many random strictly convex QPs with many active constraints.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "pnmpc/core/qp/active_set.hpp"
+#include "qp/qp_test_util.hpp"
+
+namespace pnmpc::qp {
+namespace {
+
+TEST(QpRandom, KktCertificateOnTenThousandRandomQps) {
+  std::mt19937 rng(20261212);
+  std::uniform_int_distribution<int> nDist(2, 120);
+  int failures = 0, total = 0;
+  long iters = 0;
+  double worst = 0;
+  for (int t = 0; t < 10000; ++t) {
+    const int n = t < 9000 ? nDist(rng) % 40 + 2 : nDist(rng);
+    const int m =
+        std::uniform_int_distribution<int>(0, t < 9000 ? 3 * n : std::min(320, 3 * n))(rng);
+    test::RandomQp q = test::makeRandomQp(rng, n, m);
+    ActiveSetQp<> s(n, m);
+    const QpStatus st = s.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+    ++total;
+    iters += s.info().iterations;
+    const double kkt = test::independentKkt(q, s);
+    worst = std::max(worst, std::max(kkt, s.info().maxResidual()));
+    if (st != QpStatus::Optimal || kkt > 1e-8 || s.info().maxResidual() > 1e-8) {
+      if (failures < 10) {
+        ADD_FAILURE() << "problem " << t << " n=" << n << " m=" << m << " status " << toString(st)
+                      << " kkt " << kkt << " info " << s.info().maxResidual();
+      }
+      ++failures;
+    }
+  }
+  EXPECT_EQ(failures, 0);
+  std::printf("random QPs: %d solved, mean iterations %.1f, worst residual %.2e\n", total,
+              double(iters) / total, worst);
+}
+
+}  // namespace
+}  // namespace pnmpc::qp
