@@ -217,6 +217,7 @@ class ActiveSetQp {
   using IntVector = Eigen::Matrix<int, NV, 1>;
   using SignVector = Eigen::Matrix<signed char, NV, 1>;
   static constexpr Scalar kInf = std::numeric_limits<Scalar>::infinity();
+  static constexpr int kSkipped = 2;  // in_set_: implied by the working set, not a candidate
 
   // ---- data loading -------------------------------------------------------------------------
   template <typename Dh, typename Dlb, typename Dub, typename DlbA, typename DubA>
@@ -519,7 +520,7 @@ class ActiveSetQp {
         }
       }
       if (worst < 0) return;
-      removeConstraint(worst);
+      dropEntry(worst);
       ++info_.iterations;
       computePoint();
     }
@@ -561,13 +562,13 @@ class ActiveSetQp {
     };
     for (int j = 0; j < n_; ++j) {
       const int code = ws_(j);
-      if (code == kLower || code == kUpper || (code == kEquality && in_set_(j))) continue;
+      if (code == kLower || code == kUpper || in_set_(j) != 0) continue;
       consider(j, z_(j));
     }
     for (int i = 0; i < m_; ++i) {
       const int c = n_ + i;
       const int code = ws_(c);
-      if (code == kLower || code == kUpper || (code == kEquality && in_set_(c))) continue;
+      if (code == kLower || code == kUpper || in_set_(c) != 0) continue;
       if (row_scale_(i) == 0) {
         // a zero row: 0 must lie in [lbA, ubA] (already scaled: unscaled values kept).
         consider(c, Scalar(0));
@@ -582,9 +583,11 @@ class ActiveSetQp {
     return true;
   }
 
-  // Checks the infeasibility certificate n_p = N r (r_k <= 0 on inequalities), b_p > r'b_W.
-  bool certifyInfeasible(int p, int sign) noexcept {
-    if (isZeroRow(p)) return true;  // 0 >= b_p > 0 (or 0 <= b_p < 0)
+  // Checks the infeasibility certificate n_p = N r (r_k <= 0 on inequalities), b_p > r'b_W:
+  // 1 = proven infeasible, 0 = p is implied by the working set (gap within tolerance),
+  // -1 = the combination does not reproduce n_p (numerical breakdown).
+  int certifyInfeasible(int p, int sign) noexcept {
+    if (isZeroRow(p)) return 1;  // 0 >= b_p > 0 (or 0 <= b_p < 0)
     tmp_.setZero();
     if (p < n_) {
       tmp_(p) = Scalar(sign);
@@ -606,7 +609,8 @@ class ActiveSetQp {
     const Scalar bp = rhsOf(p, sign);
     const Scalar resid = tmp_.template lpNorm<Eigen::Infinity>();
     const Scalar gap = bp - combo_rhs;
-    return resid <= Scalar(1e-8) * scale && gap > Scalar(settings_.feasibility_tol) * tolScale(bp);
+    if (!(resid <= Scalar(1e-8) * scale)) return -1;
+    return gap > Scalar(settings_.feasibility_tol) * tolScale(bp) ? 1 : 0;
   }
 
   // Goldfarb-Idnani main loop from the current (dual feasible) working-set point.
@@ -643,7 +647,18 @@ class ActiveSetQp {
         }
         const Scalar t2 = dep ? kInf : viol / wn2;
         if (kb < 0 && dep) {
-          return certifyInfeasible(p, sign) ? QpStatus::Infeasible : QpStatus::NumericalFailure;
+          // n_p is a combination of the working set with no blocking multiplier: either a proof
+          // of infeasibility, or p is implied by the working set and only looks violated
+          // through round-off drift; then re-solve the working set exactly and skip p until
+          // the working set loses a constraint.
+          const int cert = certifyInfeasible(p, sign);
+          if (cert > 0) return QpStatus::Infeasible;
+          if (cert < 0) return QpStatus::NumericalFailure;
+          in_set_(p) = kSkipped;
+          ++skipped_;
+          computePoint();
+          dropNegativeMultipliers();
+          break;
         }
         ++info_.iterations;
         if (dep) {  // no primal progress possible: pure dual step, drop the blocking entry
@@ -686,6 +701,13 @@ class ActiveSetQp {
     if (ws_(c) != kEquality) ws_(c) = kInactive;
     in_set_(c) = 0;
     removeConstraint(k);
+    if (skipped_ > 0) clearSkipped();
+  }
+  void clearSkipped() noexcept {
+    for (int i = 0; i < n_ + m_; ++i) {
+      if (in_set_(i) == kSkipped) in_set_(i) = 0;
+    }
+    skipped_ = 0;
   }
   void markEntered(int c, int sign) noexcept {
     if (ws_(c) != kEquality) ws_(c) = sign > 0 ? kLower : kUpper;
@@ -722,6 +744,13 @@ class ActiveSetQp {
       computePoint();
       dropNegativeMultipliers();
       st = iterate();
+      // Refinement: the working set drifts from n_k'z = b_k through round-off in long runs;
+      // recompute its exact point and resume the iterations if anything became violated.
+      for (int refine = 0; st == QpStatus::Optimal && refine < 3 && workingSetDrift(); ++refine) {
+        computePoint();
+        dropNegativeMultipliers();
+        st = iterate();
+      }
       if (st != QpStatus::Optimal || delta_ == 0) break;
       const Scalar step = (z_ - z_prev_).template lpNorm<Eigen::Infinity>();
       const Scalar ref = std::max({Scalar(1), h_.template lpNorm<Eigen::Infinity>(),
@@ -739,8 +768,20 @@ class ActiveSetQp {
     return st;
   }
 
+  // True when an entry of the working set is off its bound by more than the tolerance.
+  bool workingSetDrift() const noexcept {
+    const Scalar tol = Scalar(settings_.feasibility_tol) * Scalar(1e-2);
+    for (int k = 0; k < q_; ++k) {
+      const int c = active_(k);
+      const Scalar b = rhsOf(c, active_sign_(k));
+      if (std::abs(Scalar(active_sign_(k)) * valueOf(c) - b) > tol * tolScale(b)) return true;
+    }
+    return false;
+  }
+
   void refreshInSet() noexcept {
     in_set_.setZero(n_ + m_);
+    skipped_ = 0;
     for (int k = 0; k < q_; ++k) in_set_(active_(k)) = 1;
   }
 
@@ -768,9 +809,9 @@ class ActiveSetQp {
     }
     // Never label a point Optimal that fails the certificate.
     if (st == QpStatus::Optimal) {
-      const double tol = 1e3 * settings_.feasibility_tol;
-      if (!(info_.primal_feasibility <= tol) || !(info_.dual_feasibility <= 1e-6) ||
-          !z_.allFinite()) {
+      const double ptol = 1e3 * settings_.feasibility_tol, dtol = settings_.optimality_tol;
+      if (!(info_.primal_feasibility <= ptol) || !(info_.dual_feasibility <= dtol) ||
+          !(info_.stationarity <= dtol) || !(info_.complementarity <= dtol) || !z_.allFinite()) {
         info_.status = st = QpStatus::NumericalFailure;
         qr_valid_ = false;
       }
@@ -784,13 +825,14 @@ class ActiveSetQp {
     yb_.setZero();
     yc_.setZero();
     tmp_.setZero();  // yb in scaled terms is yb itself; tmp_ accumulates A_s' yc_s
-    Scalar dual_inf = 0, comp = 0;
+    Scalar dual_inf = 0, comp = 0, umax = 1;
     for (int k = 0; k < q_; ++k) {
       const int c = active_(k);
       const Scalar y = Scalar(active_sign_(k)) * u_(k);
       if (!isEqualityEntry(k)) dual_inf = std::max(dual_inf, -u_(k));
       const Scalar slack = Scalar(active_sign_(k)) * valueOf(c) - rhsOf(c, active_sign_(k));
       comp = std::max(comp, std::abs(u_(k) * slack) / tolScale(rhsOf(c, active_sign_(k))));
+      umax = std::max(umax, std::abs(u_(k)));
       if (c < n_) {
         yb_(c) += y;
       } else {
@@ -820,7 +862,7 @@ class ActiveSetQp {
     info_.stationarity = double(tmp2_.template lpNorm<Eigen::Infinity>() / ref);
     info_.primal_feasibility = double(primal);
     info_.dual_feasibility = double(dual_inf);
-    info_.complementarity = double(comp);
+    info_.complementarity = double(comp / umax);
     info_.objective = double(obj);
     info_.working_set_size = q_;
   }
@@ -833,6 +875,7 @@ class ActiveSetQp {
   bool has_ws_ = false;      // ws_ holds a working set to warm start from
   bool qr_valid_ = false;    // Q_, R_, active_ factorise the working set in ws_
   int q_ = 0;
+  int skipped_ = 0;  // constraints marked kSkipped in in_set_
   Scalar delta_ = 0;
   Clock::time_point start_{};
   QpInfo info_;

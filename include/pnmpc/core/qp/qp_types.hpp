@@ -33,8 +33,9 @@ inline const char* toString(QpStatus status) noexcept {
 struct QpSettings {
   int max_iterations = 1000;          ///< active-set changes (adds + drops) per solve
   double time_budget_us = 0.0;        ///< <= 0: no budget; checked every few iterations
-  double psd_regularisation = 1e-9;   ///< proximal weight, relative to max(1, max diag H)
+  double psd_regularisation = 1e-7;   ///< proximal weight, relative to max(1, max diag H)
   double feasibility_tol = 1e-9;      ///< primal feasibility (scaled rows, relative to bound)
+  double optimality_tol = 1e-6;       ///< gate on the (relative) KKT residuals for Optimal
   double dependency_tol = 1e-10;      ///< |projected normal| / |normal| below this: dependent
   double proximal_tol = 1e-11;        ///< stop proximal iterations at this relative step
   int max_proximal_iterations = 200;  ///< outer proximal-point iterations for singular H
