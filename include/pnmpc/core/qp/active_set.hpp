@@ -14,14 +14,15 @@
 //
 // Factorisation (invariant of the class, with q = working-set size and N = [n_1..n_q] the
 // working-set normals, each signed so that constraint k reads n_k'z >= b_k):
-//     H + delta I = L L',   Linv = L^-1 (stored explicitly, lower triangular),
-//     Linv N = Q1 R,        Q1 (n x q) orthonormal columns, R (q x q) upper triangular.
-// Goldfarb-Idnani's J = L^-T [Q1 Q2] is kept implicitly: for a normal n_p, v = Linv n_p,
+//     H + delta I = L L',   L^-1 N = Q1 R,   Q1 (n x q) orthonormal columns, R (q x q) upper.
+// Goldfarb-Idnani's J = L^-T [Q1 Q2] is kept implicitly: for a normal n_p, v = L^-1 n_p,
 // d1 = Q1'v, w = v - Q1 d1 (= Q2 Q2'v, computed with one re-orthogonalisation when needed),
-// primal step s = Linv' w (= J2 d2), dual step r = R^-1 d1, and n_p's is |w|^2. Adding a
+// primal step s = L^-T w (= J2 d2), dual step r = R^-1 d1, and n_p's is |w|^2. Adding a
 // constraint appends the column w/|w| to Q1 and [d1; |w|] to R (O(n)); dropping one restores R
-// with Givens rotations that are applied to Q1 as well. Bounds are cheap: Linv e_j is a column
-// of Linv with zeros above j; rows cost one triangular product.
+// with Givens rotations that are applied to Q1 as well. Bounds are cheap: L^-1 e_j is zero
+// above j (a solve with the trailing block of L); rows cost one triangular solve. L^-1 is never
+// formed: on this machine an 80x80 triangular solve with a vector takes under 1 us, forming
+// L^-1 about 25 us, which would double the cost of a new H.
 //
 // Scaling: rows are scaled to unit Euclidean norm (and their duals unscaled on output), so that
 // tolerances are meaningful for rows of norm 7e-5 as well as 1e3.
@@ -82,7 +83,7 @@ class ActiveSetQp {
   static constexpr int kLower = -1, kInactive = 0, kUpper = 1, kEquality = 2;
 
   explicit ActiveSetQp(int nv = NV, int nc = NC, const QpSettings& settings = {})
-      : n_(nv), m_(nc), settings_(settings) {
+      : n_(nv), m_(nc), settings_(settings), L_(nv > 0 ? nv : 1) {
     if (n_ < 1 || m_ < 0 || (NV != Eigen::Dynamic && n_ != NV) ||
         (NC != Eigen::Dynamic && m_ != NC)) {
       n_ = NV == Eigen::Dynamic ? 1 : NV;
@@ -91,9 +92,6 @@ class ActiveSetQp {
     }
     const int n = n_, m = m_;
     H_.setZero(n, n);
-    L_ = Eigen::LLT<SquareMatrix, Eigen::Lower>(n);
-    Lwork_.setZero(n, n);
-    Linv_.setZero(n, n);
     Q_.setZero(n, n);
     R_.setZero(n, n);
     A_.setZero(m, n);
@@ -144,12 +142,12 @@ class ActiveSetQp {
         (m_ > 0 && A.cols() != n_)) {
       return finish(QpStatus::InvalidInput, t0);
     }
-    if (!H.allFinite() || !A.allFinite()) return finish(QpStatus::InvalidInput, t0);
     H_ = H;
-    A_ = A;
+    if (!((H_.array() * Scalar(0)).sum() == Scalar(0))) return finish(QpStatus::InvalidInput, t0);
+    H_.template triangularView<Eigen::StrictlyUpper>() = H_.transpose();  // H from its lower part
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
-    scaleRows();
+    if (!scaleRows(A)) return finish(QpStatus::InvalidInput, t0);
     st = factorise();
     if (st != QpStatus::Optimal) return finish(st, t0);
     has_factor_ = true;
@@ -249,10 +247,17 @@ class ActiveSetQp {
     return lo <= hi;
   }
 
-  void scaleRows() noexcept {
+  // A_ = D A with D = diag(1 / |a_i|), in one pass over A (zero rows stay zero, their bounds
+  // unscaled). Returns false when A has a non-finite entry.
+  template <typename DA>
+  bool scaleRows(const Eigen::MatrixBase<DA>& A) noexcept {
     Scalar max_norm = 0;
     for (int i = 0; i < m_; ++i) {
-      const Scalar nrm = A_.row(i).norm();
+      Scalar nrm = A.row(i).norm();
+      if (!std::isfinite(nrm)) {
+        if (!((A.row(i).array() * Scalar(0)).sum() == Scalar(0))) return false;
+        nrm = A.row(i).stableNorm();
+      }
       row_scale_(i) = nrm;
       if (nrm > max_norm) max_norm = nrm;
     }
@@ -264,11 +269,12 @@ class ActiveSetQp {
         A_.row(i).setZero();
       } else {
         row_scale_(i) = Scalar(1) / nrm;
-        A_.row(i) *= row_scale_(i);
+        A_.row(i) = row_scale_(i) * A.row(i);
         lbA_(i) *= row_scale_(i);
         ubA_(i) *= row_scale_(i);
       }
     }
+    return true;
   }
 
   // ---- factorisation of H -------------------------------------------------------------------
@@ -277,8 +283,7 @@ class ActiveSetQp {
     for (int j = 0; j < n_; ++j) max_diag = std::max(max_diag, std::abs(H_(j, j)));
     const Scalar scale = std::max(Scalar(1), max_diag);
     delta_ = 0;
-    Lwork_ = H_;
-    L_.compute(Lwork_);
+    L_.compute(H_);
     bool ok = L_.info() == Eigen::Success;
     if (ok) {
       // Treat near-singular pivots as singular: pivot^2 below 1e-10 * scale.
@@ -290,24 +295,9 @@ class ActiveSetQp {
     if (!ok) {
       delta_ = Scalar(settings_.psd_regularisation) * scale;
       if (!(delta_ > 0)) return QpStatus::NumericalFailure;
-      Lwork_ = H_;
-      Lwork_.diagonal().array() += delta_;
-      L_.compute(Lwork_);
+      L_.compute(H_ + delta_ * SquareMatrix::Identity(n_, n_));
       if (L_.info() != Eigen::Success) return QpStatus::NumericalFailure;
     }
-    // Linv = L^-1 by forward substitution, column by column (column j is zero above j).
-    const auto& LL = L_.matrixLLT();
-    Linv_.setZero();
-    for (int j = 0; j < n_; ++j) {
-      Linv_(j, j) = Scalar(1);
-      for (int k = j; k < n_; ++k) {
-        const Scalar x = Linv_(k, j) / LL(k, k);
-        Linv_(k, j) = x;
-        const int rest = n_ - k - 1;
-        if (rest > 0 && x != 0) Linv_.col(j).tail(rest) -= x * LL.col(k).tail(rest);
-      }
-    }
-    if (!Linv_.allFinite()) return QpStatus::NumericalFailure;
     info_.regularisation = double(delta_);
     qr_valid_ = false;
     return QpStatus::Optimal;
@@ -328,14 +318,19 @@ class ActiveSetQp {
     return a > 1 ? a : Scalar(1);
   }
 
-  // v_ = Linv * sign * n_c.
+  // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j.
   void transformNormal(int c, int sign) noexcept {
     if (c < n_) {
+      const int k = n_ - c;
       v_.head(c).setZero();
-      v_.tail(n_ - c) = Scalar(sign) * Linv_.col(c).tail(n_ - c);
+      v_.tail(k).setZero();
+      v_(c) = Scalar(sign);
+      L_.matrixLLT().bottomRightCorner(k, k).template triangularView<Eigen::Lower>().solveInPlace(
+          v_.tail(k));
     } else {
-      v_.noalias() = Linv_.template triangularView<Eigen::Lower>() * A_.row(c - n_).transpose();
+      v_ = A_.row(c - n_).transpose();
       if (sign < 0) v_ = -v_;
+      L_.matrixL().solveInPlace(v_);
     }
   }
 
@@ -415,7 +410,8 @@ class ActiveSetQp {
   // ---- the primal-dual point of the working set ---------------------------------------------
   // z = Linv' (-(g - Q1 c1) + Q1 y), u = R^-1 (y + c1), g = Linv h, c1 = Q1' g, R' y = b_W.
   void computePoint() noexcept {
-    s_.noalias() = Linv_.template triangularView<Eigen::Lower>() * h_eff_;  // g
+    s_ = h_eff_;
+    L_.matrixL().solveInPlace(s_);  // g = L^-1 h
     if (q_ > 0) {
       auto Q1 = Q_.leftCols(q_);
       d1_.head(q_).noalias() = Q1.transpose() * s_;  // c1
@@ -430,7 +426,8 @@ class ActiveSetQp {
     } else {
       w_ = -s_;
     }
-    z_.noalias() = Linv_.transpose().template triangularView<Eigen::Upper>() * w_;
+    z_ = w_;
+    L_.matrixU().solveInPlace(z_);
     updateAz();
   }
 
@@ -668,7 +665,8 @@ class ActiveSetQp {
           continue;
         }
         const Scalar t = std::min(t1, t2);
-        s_.noalias() = Linv_.transpose().template triangularView<Eigen::Upper>() * w_;
+        s_ = w_;
+        L_.matrixU().solveInPlace(s_);  // s = L^-T w
         z_ += t * s_;
         if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
         up += t;
@@ -840,7 +838,7 @@ class ActiveSetQp {
         tmp_.noalias() += y * A_.row(c - n_).transpose();
       }
     }
-    tmp2_.noalias() = H_.template selfadjointView<Eigen::Lower>() * z_;
+    tmp2_.noalias() = H_ * z_;
     const Scalar obj = Scalar(0.5) * z_.dot(tmp2_) + h_.dot(z_);
     const Scalar ref = std::max(
         {Scalar(1), tmp2_.template lpNorm<Eigen::Infinity>(), h_.template lpNorm<Eigen::Infinity>(),
@@ -880,7 +878,7 @@ class ActiveSetQp {
   Clock::time_point start_{};
   QpInfo info_;
 
-  SquareMatrix H_, Lwork_, Linv_, Q_, R_;
+  SquareMatrix H_, Q_, R_;
   Eigen::LLT<SquareMatrix, Eigen::Lower> L_;
   RowMatrix A_;  // rows scaled to unit norm (zero rows stay zero)
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
