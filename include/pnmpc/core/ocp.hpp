@@ -25,6 +25,7 @@
 //                         Mat<kNrN, kNdx>& J_r_x) const noexcept;
 //   void stageWeights(int k, Vec<kNr>& w) const noexcept;   // diagonal of W_k (>= 0)
 //   void terminalWeights(Vec<kNrN>& w) const noexcept;
+//   (the types are the aliases of OcpDims<Problem>: Vec, Mat, State, Input, Param)
 //   void stageConstraints(int k, const State& x, const Input& u, const Param& p, Vec<kNc>& c,
 //                         Vec<kNc>& lo, Vec<kNc>& hi, Mat<kNc, kNdx>& J_c_x,
 //                         Mat<kNc, kNu>& J_c_u) const noexcept;   // +-inf: side absent
@@ -33,6 +34,10 @@
 //   void inputBounds(int k, Input& lo, Input& hi) const noexcept;
 //   bool stageRowSoftenable(int i) const noexcept;     // row i of c_k may take an L1 slack
 //   bool terminalRowSoftenable(int i) const noexcept;
+//
+// The Model also provides x ⊞ dx and x1 ⊟ x0 (static or member functions):
+//   void retract(const State& x, const Tangent& dx, State& out) const noexcept;
+//   void difference(const State& x1, const State& x0, Tangent& dx) const noexcept;
 //
 // Rows of c_0 that do not depend on u_0 (J_c_u row zero) are fixed by the measured x_0: the core
 // drops them from the QP rather than let an unreachable row make it infeasible.
@@ -57,8 +62,19 @@ struct OcpDims {
   static constexpr int kNc = Problem::kNc;
   static constexpr int kNcN = Problem::kNcN;
   static constexpr int kNp = Problem::kNp;
-  static constexpr int kNv = kN * kNu;  ///< condensed QP variables
+  static constexpr int kNv = kN * kNu;         ///< condensed QP variables
+  static constexpr int kNg = kN * kNc + kNcN;  ///< condensed general rows (stage, then terminal)
   static_assert(kN >= 1 && kNdx >= 1 && kNu >= 1 && kNr >= 1, "empty OCP");
+  static_assert(kNc >= 0 && kNcN >= 0 && kNrN >= 0 && kNp >= 1, "negative OCP size");
+
+  template <int R>
+  using Vec = Eigen::Matrix<double, R, 1>;
+  template <int R, int C>
+  using Mat = Eigen::Matrix<double, R, C>;
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  using Tangent = Vec<kNdx>;
+  using Param = Vec<kNp>;
 };
 
 }  // namespace pnmpc

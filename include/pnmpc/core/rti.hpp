@@ -1,0 +1,203 @@
+// Real-time iteration (RTI) driver: one Gauss-Newton SQP step per sample, split so that only
+// the feedback phase lies between the measurement and the command.
+//
+//   prepare():   shift the plan by one interval (if a feedback happened since), linearise every
+//                node, condense (matrix phase, h0, bounds), and with QpStart::Hot solve the QP
+//                for the predicted state (dx0 = 0) to factorise H and refresh the working set.
+//   feedback(x0): dx0 = x0 ⊟ xbar_0, h = h0 + Hx0 dx0, bounds b0 + Cx0 dx0, the QP (hot:
+//                vectors only; warm: new matrices from the stored working set; cold: empty
+//                working set), softened QP if the hard one is infeasible, expansion, full step.
+//
+// Bad input: a non-finite x0, or an x0 off the manifold by more than manifold_tolerance, is
+// rejected (InvalidMeasurement); a smaller deviation (float drift of a quaternion) is projected
+// and reported in info().measurement_renormalized. Non-finite node parameters make prepare()
+// refuse (InvalidParameters) before it shifts. In every rejected case the stored plan is kept
+// and the command is the safe input: the previous plan's input for the current sample, clipped
+// to the input bounds.
+//
+// Invariant: after construction nothing allocates; prepare() and feedback() are noexcept.
+#pragma once
+
+#include <chrono>
+
+#include "pnmpc/core/shooting.hpp"
+
+namespace pnmpc {
+
+enum class ShiftStrategy {
+  None,            ///< keep the plan where it is (time does not advance, e.g. tests)
+  DuplicateLast,   ///< shift by one; last input and last state duplicated
+  ResimulateLast,  ///< shift by one; last input duplicated, x_N = Phi(x_N-1, u_N-1)
+};
+
+enum class QpStart {
+  Hot,   ///< QP solved for dx0 = 0 in prepare(); feedback only changes vectors
+  Warm,  ///< feedback factorises the new H and starts from the previous working set
+  Cold,  ///< feedback starts from an empty working set (for comparison)
+};
+
+struct RtiSettings : SolverSettings {
+  ShiftStrategy shift = ShiftStrategy::ResimulateLast;
+  QpStart qp_start = QpStart::Hot;
+};
+
+template <class Problem>
+class RtiSolver {
+ public:
+  using Core = detail::Shooting<Problem>;
+  using State = typename Core::State;
+  using Input = typename Core::Input;
+  using Tangent = typename Core::Tangent;
+  using Param = typename Core::Param;
+  static constexpr int kN = Core::kN, kNu = Core::kNu;
+
+  /// The problem must outlive the solver; it may change its own per-node data between steps.
+  explicit RtiSolver(const Problem& problem, const RtiSettings& settings = {})
+      : core_(problem, settings), shift_(settings.shift), start_(settings.qp_start) {}
+
+  /// Constant-input rollout from x0 as the first plan.
+  void initialize(const State& x0, const Input& u) {
+    core_.initialize(x0, u);
+    shift_pending_ = false;
+    prepared_ = false;
+  }
+  void setTrajectory(const std::vector<State>& xs, const std::vector<Input>& us) {
+    core_.setTrajectory(xs, us);
+    shift_pending_ = false;
+    prepared_ = false;
+  }
+  /// Parameters of node k for the horizon that starts at the next measurement.
+  void setParameter(int k, const Param& p) { core_.setParameter(k, p); }
+  void setShiftStrategy(ShiftStrategy s) noexcept { shift_ = s; }
+  void setQpStart(QpStart s) noexcept { start_ = s; }
+
+  /// Preparation phase (before the measurement).
+  Status prepare() noexcept {
+    const auto t0 = Clock::now();
+    info_.prepare_qp_iterations = 0;
+    prepared_ = false;
+    hot_ready_ = false;
+    Status st = Status::Solved;
+    if (!core_.parametersFinite()) {
+      st = Status::InvalidParameters;
+    } else {
+      if (shift_pending_ && shift_ != ShiftStrategy::None)
+        core_.shift(shift_ == ShiftStrategy::ResimulateLast);
+      shift_pending_ = false;
+      double cost = 0.0;
+      if (!core_.linearizeAndCondense(cost)) {
+        st = Status::LinearizationFailed;
+      } else {
+        info_.objective = cost;
+        info_.dropped_rows = core_.condensing().droppedRows();
+        info_.max_gap = maxGap();
+        prepared_ = true;
+        if (start_ == QpStart::Hot) {
+          const qp::QpStatus qs = core_.solvePredictive(info_.prepare_qp_iterations);
+          hot_ready_ = qs == qp::QpStatus::Optimal || qs == qp::QpStatus::Infeasible ||
+                       qs == qp::QpStatus::IterationLimit;
+        }
+      }
+    }
+    info_.prepare_status = st;
+    info_.status = st;
+    info_.prepare_time_us = elapsedUs(t0);
+    return st;
+  }
+
+  /// Feedback phase: embeds the measured x0, solves, updates the plan, writes the command u0.
+  Status feedback(const State& x0, Input& u0) noexcept {
+    const auto t0 = Clock::now();
+    info_.qp_iterations = 0;
+    info_.softened = false;
+    info_.slack_total = info_.slack_max = 0.0;
+    info_.measurement_renormalized = false;
+    Status st;
+    State x0n;
+    if (!prepared_) {
+      st = info_.prepare_status == Status::Solved ? Status::NotPrepared : info_.prepare_status;
+    } else if (!core_.checkMeasurement(x0, x0n, info_.measurement_deviation)) {
+      st = Status::InvalidMeasurement;
+    } else {
+      info_.measurement_renormalized = info_.measurement_deviation > 0.0;
+      Tangent dx0;
+      core_.model().difference(x0n, core_.states()[0], dx0);
+      const typename Core::Start start = start_ == QpStart::Cold   ? Core::Start::Cold
+                                         : start_ == QpStart::Warm ? Core::Start::Warm
+                                         : hot_ready_              ? Core::Start::Hot
+                                                                   : Core::Start::Warm;
+      const detail::QpOutcome out = core_.solveQp(dx0, start);
+      info_.qp_status = out.status;
+      info_.qp_iterations = out.iterations;
+      info_.softened = out.softened;
+      info_.slack_total = out.slack_total;
+      info_.slack_max = out.slack_max;
+      st = statusOf(out);
+      if (planUpdated(st)) {
+        core_.applyStep(1.0);
+        core_.mutableStates()[0] = x0n;
+      }
+    }
+    u0 = planUpdated(st) ? core_.inputs()[0] : safeInput();
+    // Time advances by one sample whether or not this step succeeded.
+    if (prepared_) shift_pending_ = true;
+    prepared_ = false;
+    hot_ready_ = false;
+    info_.status = st;
+    info_.feedback_time_us = elapsedUs(t0);
+    return st;
+  }
+
+  const RtiInfo& info() const noexcept { return info_; }
+  const std::vector<State>& states() const noexcept { return core_.states(); }
+  const std::vector<Input>& inputs() const noexcept { return core_.inputs(); }
+  /// The shared machinery (condensed QP, last step, multipliers) for inspection and tests.
+  const Core& core() const noexcept { return core_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  static double elapsedUs(Clock::time_point t0) noexcept {
+    return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  }
+
+  static Status statusOf(const detail::QpOutcome& out) noexcept {
+    switch (out.status) {
+      case qp::QpStatus::Optimal:
+        return out.softened ? Status::SolvedSoftened : Status::Solved;
+      case qp::QpStatus::IterationLimit:
+        return Status::QpIterationLimit;
+      case qp::QpStatus::Infeasible:
+        return Status::QpInfeasible;
+      default:
+        return Status::QpFailure;
+    }
+  }
+
+  // The input the previous plan holds for the current sample.
+  Input safeInput() const noexcept {
+    const int k = (shift_pending_ && shift_ != ShiftStrategy::None && kN > 1) ? 1 : 0;
+    Input u = core_.inputs()[k];
+    core_.clipInput(0, u);
+    return u;
+  }
+
+  double maxGap() const noexcept {
+    double g = 0.0;
+    for (int k = 0; k < kN; ++k) {
+      const double v = core_.condensing().node(k).d.template lpNorm<Eigen::Infinity>();
+      if (v > g) g = v;
+    }
+    return g;
+  }
+
+  Core core_;
+  ShiftStrategy shift_;
+  QpStart start_;
+  RtiInfo info_;
+  bool prepared_ = false;
+  bool hot_ready_ = false;
+  bool shift_pending_ = false;
+};
+
+}  // namespace pnmpc

@@ -1,0 +1,117 @@
+// Statuses and per-step statistics of the RTI and SQP drivers (core/rti.hpp, core/sqp.hpp).
+#pragma once
+
+#include "pnmpc/core/qp/qp_types.hpp"
+
+namespace pnmpc {
+
+/// Outcome of RtiSolver::prepare() / feedback(). Only the first three update the stored plan.
+enum class Status {
+  Solved,               ///< hard QP optimal; plan updated
+  SolvedSoftened,       ///< hard QP infeasible, softened QP optimal; info() holds the slack
+  QpIterationLimit,     ///< QP stopped at its cap or time budget; its iterate applied, u clipped
+  QpInfeasible,         ///< infeasible even with slacks (or nothing softenable); plan kept
+  QpFailure,            ///< numerical failure or invalid QP data; plan kept
+  InvalidMeasurement,   ///< NaN/Inf in x0, or x0 off the manifold beyond tolerance; plan kept
+  InvalidParameters,    ///< NaN/Inf in a node parameter p_k; plan kept (prepare refused)
+  LinearizationFailed,  ///< the model or problem produced NaN/Inf at the stored trajectory
+  NotPrepared,          ///< feedback() without a successful prepare() since the last feedback
+};
+
+/// True when the returned input comes from a new QP solution (the plan was updated).
+inline bool planUpdated(Status s) noexcept {
+  return s == Status::Solved || s == Status::SolvedSoftened || s == Status::QpIterationLimit;
+}
+
+inline const char* toString(Status s) noexcept {
+  switch (s) {
+    case Status::Solved:
+      return "Solved";
+    case Status::SolvedSoftened:
+      return "SolvedSoftened";
+    case Status::QpIterationLimit:
+      return "QpIterationLimit";
+    case Status::QpInfeasible:
+      return "QpInfeasible";
+    case Status::QpFailure:
+      return "QpFailure";
+    case Status::InvalidMeasurement:
+      return "InvalidMeasurement";
+    case Status::InvalidParameters:
+      return "InvalidParameters";
+    case Status::LinearizationFailed:
+      return "LinearizationFailed";
+    case Status::NotPrepared:
+      return "NotPrepared";
+  }
+  return "Unknown";
+}
+
+/// Outcome of SqpSolver::solve().
+enum class SqpStatus {
+  Converged,            ///< KKT test passed
+  MaxIterations,        ///< iteration cap reached; the last accepted iterate is stored
+  LineSearchFailed,     ///< no step length met the Armijo condition on the L1 merit
+  QpFailure,            ///< a QP failed (infeasible even with slacks, numerical failure, cap)
+  InvalidMeasurement,   ///< NaN/Inf in x0 or x0 off the manifold beyond tolerance
+  InvalidParameters,    ///< NaN/Inf in a node parameter
+  LinearizationFailed,  ///< NaN/Inf from the model or the problem
+};
+
+inline const char* toString(SqpStatus s) noexcept {
+  switch (s) {
+    case SqpStatus::Converged:
+      return "Converged";
+    case SqpStatus::MaxIterations:
+      return "MaxIterations";
+    case SqpStatus::LineSearchFailed:
+      return "LineSearchFailed";
+    case SqpStatus::QpFailure:
+      return "QpFailure";
+    case SqpStatus::InvalidMeasurement:
+      return "InvalidMeasurement";
+    case SqpStatus::InvalidParameters:
+      return "InvalidParameters";
+    case SqpStatus::LinearizationFailed:
+      return "LinearizationFailed";
+  }
+  return "Unknown";
+}
+
+/// Statistics of the last RTI step (prepare() + feedback()).
+struct RtiInfo {
+  Status status = Status::NotPrepared;  ///< of the last call (prepare or feedback)
+  Status prepare_status = Status::NotPrepared;
+  qp::QpStatus qp_status = qp::QpStatus::InvalidInput;  ///< of the QP whose step was used
+  double prepare_time_us = 0.0;   ///< shift + linearisation + condensing (+ hot-start QP)
+  double feedback_time_us = 0.0;  ///< embedding + QP + expansion
+  int qp_iterations = 0;          ///< working-set changes in feedback (all QPs solved there)
+  int prepare_qp_iterations = 0;  ///< of the predictive QP solved in prepare() (hot start)
+  int dropped_rows = 0;           ///< general rows with no input dependence, left out
+  bool softened = false;          ///< the softened QP was solved and its step used
+  double slack_total = 0.0;       ///< sum of slacks (constraint units), 0 unless softened
+  double slack_max = 0.0;         ///< largest slack
+  bool measurement_renormalized = false;  ///< x0 was projected onto the manifold
+  double measurement_deviation = 0.0;     ///< |normalize(x0) - x0|_inf before projection
+  double objective = 0.0;                 ///< cost of the linearisation point (before the step)
+  double max_gap = 0.0;                   ///< largest shooting gap |Phi(x_k,u_k) ⊟ x_k+1|_inf
+};
+
+/// Statistics of the last SqpSolver::solve().
+struct SqpInfo {
+  SqpStatus status = SqpStatus::MaxIterations;
+  int iterations = 0;            ///< QPs solved
+  int qp_iterations = 0;         ///< sum of working-set changes
+  double stationarity = 0.0;     ///< |grad_u L|_inf of the condensed NLP with the QP multipliers
+  double feasibility = 0.0;      ///< largest gap, initial-state mismatch or row violation
+  double complementarity = 0.0;  ///< largest |multiplier * constraint slack|
+  double objective = 0.0;        ///< cost at the returned iterate
+  double merit = 0.0;            ///< L1 merit at the returned iterate
+  double penalty = 0.0;          ///< L1 penalty weight used
+  double last_step = 0.0;        ///< last accepted step length
+  bool softened = false;         ///< some QP needed slacks
+  double slack_total = 0.0;      ///< of the last QP
+  double time_us = 0.0;
+};
+
+}  // namespace pnmpc

@@ -1,0 +1,645 @@
+// Tests of the generic multiple-shooting core on a non-aerial problem (tests/core/unicycle.hpp):
+// condensing against the sparse KKT system, SQP, RTI in closed loop, hot start, softening,
+// allocation and bad input. No aircraft header is included anywhere in this file.
+//
+// Eigen's own checks are on in this translation unit and counted rather than aborting, so the
+// allocation test can also use EIGEN_RUNTIME_NO_MALLOC.
+#include <atomic>
+
+namespace pnmpc::test {
+inline std::atomic<int>& eigenAssertFailures() {
+  static std::atomic<int> n{0};
+  return n;
+}
+}  // namespace pnmpc::test
+#define EIGEN_RUNTIME_NO_MALLOC
+#define eigen_assert(x)                                          \
+  do {                                                           \
+    if (!(x)) ::pnmpc::test::eigenAssertFailures().fetch_add(1); \
+  } while (false)
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "core/unicycle.hpp"
+#include "pnmpc/core/rti.hpp"
+#include "pnmpc/core/sqp.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace pnmpc {
+namespace {
+
+constexpr int kN = 20;
+using Problem = test::UnicycleProblem<kN>;
+using State = test::Unicycle::State;
+using Input = test::Unicycle::Input;
+using Tangent = test::Unicycle::Tangent;
+using Param = Problem::Param;
+
+template <class Solver>
+void setAllParams(Solver& s, const Param& p) {
+  for (int k = 0; k <= kN; ++k) s.setParameter(k, p);
+}
+
+// Reference (3, 0) heading 0 at rest; obstacle at (1.5, 0.05) of radius 0.5 on the way.
+Param detourParam() { return Problem::param(3.0, 0.0, 0.0, 0.0, 1.5, 0.05, 0.5); }
+// Reference (1.8, 0) just inside an obstacle at (2, 0): the optimum rests on its boundary.
+Param blockedParam() { return Problem::param(1.8, 0.0, 0.0, 0.0, 2.0, 0.0, 0.5); }
+
+double maxAbs(const Eigen::VectorXd& v) { return v.lpNorm<Eigen::Infinity>(); }
+
+TEST(CoreModel, ToyDerivativesMatchCentralDifferences) {
+  const Problem prob;
+  const Rk4<test::Unicycle> rk4(prob.model(), prob.dt(), prob.substeps());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    const State x = test::Unicycle::makeState(U(rng), U(rng), 3 * U(rng), U(rng));
+    const Input u(U(rng), U(rng));
+    State xn;
+    Rk4<test::Unicycle>::MatrixA A, Afd;
+    Rk4<test::Unicycle>::MatrixB B, Bfd;
+    rk4.integrate(x, u, xn, A, B);
+    const double h = 1e-6;
+    for (int j = 0; j < 4; ++j) {
+      Tangent d = Tangent::Zero();
+      d(j) = h;
+      State xp, xm, yp, ym;
+      test::Unicycle::retract(x, d, xp);
+      test::Unicycle::retract(x, -d, xm);
+      rk4.integrate(xp, u, yp);
+      rk4.integrate(xm, u, ym);
+      Tangent dp, dm;
+      test::Unicycle::difference(yp, xn, dp);
+      test::Unicycle::difference(ym, xn, dm);
+      Afd.col(j) = (dp - dm) / (2 * h);
+    }
+    for (int j = 0; j < 2; ++j) {
+      Input up = u, um = u;
+      up(j) += h;
+      um(j) -= h;
+      State yp, ym;
+      rk4.integrate(x, up, yp);
+      rk4.integrate(x, um, ym);
+      Tangent dp, dm;
+      test::Unicycle::difference(yp, xn, dp);
+      test::Unicycle::difference(ym, xn, dm);
+      Bfd.col(j) = (dp - dm) / (2 * h);
+    }
+    EXPECT_LT((A - Afd).norm(), 1e-7);
+    EXPECT_LT((B - Bfd).norm(), 1e-7);
+    // Residual and constraint Jacobians in the tangent space.
+    const Param p = detourParam();
+    Problem::Vec<7> r, rp, rm;
+    Problem::Mat<7, 4> Jx, Jd;
+    Problem::Mat<7, 2> Ju, Jt;
+    Problem::Vec<2> c, cp, cm, lo, hi;
+    Problem::Mat<2, 4> Cx, Cd;
+    Problem::Mat<2, 2> Cu, Ct;
+    prob.stageResidual(0, x, u, p, r, Jx, Ju);
+    prob.stageConstraints(0, x, u, p, c, lo, hi, Cx, Cu);
+    for (int j = 0; j < 4; ++j) {
+      Tangent d = Tangent::Zero();
+      d(j) = h;
+      State xp, xm;
+      test::Unicycle::retract(x, d, xp);
+      test::Unicycle::retract(x, -d, xm);
+      prob.stageResidual(0, xp, u, p, rp, Jd, Jt);
+      prob.stageResidual(0, xm, u, p, rm, Jd, Jt);
+      EXPECT_LT((Jx.col(j) - (rp - rm) / (2 * h)).norm(), 1e-8);
+      prob.stageConstraints(0, xp, u, p, cp, lo, hi, Cd, Ct);
+      prob.stageConstraints(0, xm, u, p, cm, lo, hi, Cd, Ct);
+      EXPECT_LT((Cx.col(j) - (cp - cm) / (2 * h)).norm(), 1e-8);
+    }
+  }
+}
+
+// The core solves a non-aerial problem: the SQP converges with the obstacle active.
+TEST(CoreGeneric, SqpSolvesUnicycleAroundObstacle) {
+  const Problem prob;
+  SqpSolver<Problem> sqp(prob);
+  setAllParams(sqp, detourParam());
+  const State x0 = test::Unicycle::makeState(0, 0, 0, 0);
+  sqp.initialize(x0, Input::Zero());
+  const SqpStatus st = sqp.solve(x0);
+  const SqpInfo& in = sqp.info();
+  ASSERT_EQ(st, SqpStatus::Converged)
+      << in.iterations << " stat " << in.stationarity << " feas " << in.feasibility << " comp "
+      << in.complementarity << " step " << in.last_step << " mu " << in.penalty << " f "
+      << in.objective;
+  EXPECT_LT(sqp.info().stationarity, 1e-8);
+  EXPECT_LT(sqp.info().feasibility, 1e-10);
+  double min_clearance = 1e9, max_lateral = 0.0;
+  for (int k = 1; k <= kN; ++k) {
+    const State& x = sqp.states()[k];
+    min_clearance = std::min(min_clearance, std::hypot(x(0) - 1.5, x(1) - 0.05) - 0.5);
+    max_lateral = std::max(max_lateral, std::abs(x(1)));
+    EXPECT_LE(std::abs(x(4)), 1.0 + 1e-9);
+  }
+  EXPECT_GT(min_clearance, -1e-9);
+  EXPECT_LT(min_clearance, 1e-6) << "the obstacle should be active";
+  EXPECT_GT(max_lateral, 0.01) << "the offset obstacle pushes the path sideways";
+}
+
+// Drives an RTI loop for `steps` samples on the exact plant; returns the final plant state.
+State closedLoop(RtiSolver<Problem>& rti, const Problem& prob, State x, int steps,
+                 int* qp_iterations = nullptr, int* failures = nullptr) {
+  const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
+  for (int i = 0; i < steps; ++i) {
+    rti.prepare();
+    Input u;
+    const Status st = rti.feedback(x, u);
+    if (qp_iterations) *qp_iterations += rti.info().qp_iterations;
+    if (failures && st != Status::Solved) ++*failures;
+    State xn;
+    plant.integrate(x, u, xn);
+    x = xn;
+  }
+  return x;
+}
+
+struct SparseKktResult {
+  double du_error = 0.0, dx_error = 0.0;
+  int active_rows = 0, active_bounds = 0;
+  double max_gap = 0.0;
+};
+
+// Solves the sparse (uncondensed) equality-constrained QP of the linearisation at (xs, us) with
+// the QP's final working set imposed, and compares with the condensed step.
+SparseKktResult compareWithSparseKkt(const Problem& prob, const std::vector<State>& xs,
+                                     const std::vector<Input>& us, const Param& p, const State& x0,
+                                     const RtiSolver<Problem>& rti) {
+  constexpr int nx = 4, nu = 2, nw = (kN + 1) * nx + kN * nu;
+  const auto idx = [](int k) { return k * nx; };
+  const auto idu = [](int k) { return (kN + 1) * nx + k * nu; };
+  const Rk4<test::Unicycle> rk4(prob.model(), prob.dt(), prob.substeps());
+  Eigen::MatrixXd Hs = Eigen::MatrixXd::Zero(nw, nw);
+  Eigen::VectorXd gs = Eigen::VectorXd::Zero(nw);
+  std::vector<Eigen::RowVectorXd> E;
+  std::vector<double> e;
+  SparseKktResult res;
+  // Initial state and dynamics.
+  Tangent dx0;
+  test::Unicycle::difference(x0, xs[0], dx0);
+  for (int i = 0; i < nx; ++i) {
+    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(nw);
+    row(idx(0) + i) = 1.0;
+    E.push_back(row);
+    e.push_back(dx0(i));
+  }
+  for (int k = 0; k < kN; ++k) {
+    State xn;
+    Rk4<test::Unicycle>::MatrixA A;
+    Rk4<test::Unicycle>::MatrixB B;
+    rk4.integrate(xs[k], us[k], xn, A, B);
+    Tangent d;
+    test::Unicycle::difference(xn, xs[k + 1], d);
+    res.max_gap = std::max(res.max_gap, d.lpNorm<Eigen::Infinity>());
+    for (int i = 0; i < nx; ++i) {
+      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(nw);
+      row(idx(k + 1) + i) = 1.0;
+      row.segment(idx(k), nx) = -A.row(i);
+      row.segment(idu(k), nu) = -B.row(i);
+      E.push_back(row);
+      e.push_back(d(i));
+    }
+    Problem::Vec<7> r, w;
+    Problem::Mat<7, 4> Jx;
+    Problem::Mat<7, 2> Ju;
+    prob.stageResidual(k, xs[k], us[k], p, r, Jx, Ju);
+    prob.stageWeights(k, w);
+    Eigen::Matrix<double, 7, 6> J;
+    J << Jx, Ju;
+    const Eigen::Matrix<double, 6, 6> Hk = J.transpose() * w.asDiagonal() * J;
+    const Eigen::Matrix<double, 6, 1> gk = J.transpose() * w.asDiagonal() * r;
+    Hs.block(idx(k), idx(k), nx, nx) += Hk.topLeftCorner(nx, nx);
+    Hs.block(idu(k), idu(k), nu, nu) += Hk.bottomRightCorner(nu, nu);
+    Hs.block(idu(k), idx(k), nu, nx) += Hk.bottomLeftCorner(nu, nx);
+    Hs.block(idx(k), idu(k), nx, nu) += Hk.topRightCorner(nx, nu);
+    gs.segment(idx(k), nx) += gk.head(nx);
+    gs.segment(idu(k), nu) += gk.tail(nu);
+  }
+  {
+    Problem::Vec<5> r, w;
+    Problem::Mat<5, 4> Jx;
+    prob.terminalResidual(xs[kN], p, r, Jx);
+    prob.terminalWeights(w);
+    Hs.block(idx(kN), idx(kN), nx, nx) += Jx.transpose() * w.asDiagonal() * Jx;
+    gs.segment(idx(kN), nx) += Jx.transpose() * w.asDiagonal() * r;
+  }
+  // The working set of the QP, imposed as equalities.
+  const auto& ws = rti.core().qp().workingSet();
+  constexpr int nv = kN * nu;
+  for (int j = 0; j < nv; ++j) {
+    if (ws(j) == 0) continue;
+    const int k = j / nu, i = j % nu;
+    Input lo, hi;
+    prob.inputBounds(k, lo, hi);
+    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(nw);
+    row(idu(k) + i) = 1.0;
+    E.push_back(row);
+    e.push_back((ws(j) < 0 ? lo(i) : hi(i)) - us[k](i));
+    ++res.active_bounds;
+  }
+  for (int g = 0; g < kN * 2 + 1; ++g) {
+    const int code = ws(nv + g);
+    if (code == 0) continue;
+    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(nw);
+    double rhs = 0.0;
+    if (g < kN * 2) {
+      const int k = g / 2, i = g % 2;
+      Problem::Vec<2> c, lo, hi;
+      Problem::Mat<2, 4> Cx;
+      Problem::Mat<2, 2> Cu;
+      prob.stageConstraints(k, xs[k], us[k], p, c, lo, hi, Cx, Cu);
+      row.segment(idx(k), nx) = Cx.row(i);
+      row.segment(idu(k), nu) = Cu.row(i);
+      rhs = (code < 0 ? lo(i) : hi(i)) - c(i);
+    } else {
+      Problem::Vec<1> c, lo, hi;
+      Problem::Mat<1, 4> Cx;
+      prob.terminalConstraints(xs[kN], p, c, lo, hi, Cx);
+      row.segment(idx(kN), nx) = Cx.row(0);
+      rhs = (code < 0 ? lo(0) : hi(0)) - c(0);
+    }
+    E.push_back(row);
+    e.push_back(rhs);
+    ++res.active_rows;
+  }
+  const int m = static_cast<int>(E.size());
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nw + m, nw + m);
+  Eigen::VectorXd rhs(nw + m);
+  K.topLeftCorner(nw, nw) = Hs;
+  for (int i = 0; i < m; ++i) {
+    K.block(nw + i, 0, 1, nw) = E[i];
+    K.block(0, nw + i, nw, 1) = E[i].transpose();
+    rhs(nw + i) = e[i];
+  }
+  rhs.head(nw) = -gs;
+  const Eigen::VectorXd sol = K.fullPivLu().solve(rhs);
+  for (int k = 0; k < kN; ++k)
+    res.du_error = std::max(
+        res.du_error,
+        (sol.segment(idu(k), nu) - rti.core().du().segment(k * nu, nu)).lpNorm<Eigen::Infinity>());
+  for (int k = 0; k <= kN; ++k)
+    res.dx_error = std::max(
+        res.dx_error, (sol.segment(idx(k), nx) - rti.core().dx()[k]).lpNorm<Eigen::Infinity>());
+  return res;
+}
+
+TEST(CoreCondensing, StepEqualsSparseKktSolution) {
+  const Problem prob;
+  RtiSettings s;
+  s.shift = ShiftStrategy::DuplicateLast;  // leaves gaps in the shifted plan
+  RtiSolver<Problem> rti(prob, s);
+  setAllParams(rti, detourParam());
+  State x = test::Unicycle::makeState(0, 0, 0, 0);
+  rti.initialize(x, Input(0.5, 0.0));
+  x = closedLoop(rti, prob, x, 9);
+  ASSERT_EQ(rti.prepare(), Status::Solved);
+  const std::vector<State> xs = rti.states();
+  const std::vector<Input> us = rti.inputs();
+  State x0 = x;
+  x0(0) += 0.02;
+  x0(4) -= 0.05;
+  Input u;
+  ASSERT_EQ(rti.feedback(x0, u), Status::Solved);
+  const SparseKktResult r = compareWithSparseKkt(prob, xs, us, detourParam(), x0, rti);
+  EXPECT_GT(r.active_rows, 0) << "the comparison should include active rows";
+  EXPECT_GT(r.max_gap, 1e-6) << "the comparison should include shooting gaps";
+  EXPECT_LT(r.du_error, 1e-9);
+  EXPECT_LT(r.dx_error, 1e-9);
+  std::printf("condensed vs sparse KKT: du %.2e dx %.2e (%d rows, %d bounds active, gap %.2e)\n",
+              r.du_error, r.dx_error, r.active_rows, r.active_bounds, r.max_gap);
+}
+
+TEST(CoreCondensing, UnreachableInitialRowsAreDropped) {
+  const Problem prob;
+  RtiSolver<Problem> rti(prob);
+  setAllParams(rti, detourParam());
+  rti.initialize(test::Unicycle::makeState(0, 0, 0, 0), Input::Zero());
+  ASSERT_EQ(rti.prepare(), Status::Solved);
+  // Both rows of c_0 depend on x_0 only; every later row reaches some input.
+  EXPECT_EQ(rti.info().dropped_rows, 2);
+  const auto& cond = rti.core().condensing();
+  EXPECT_EQ(cond.row_dropped(0), 1);
+  EXPECT_EQ(cond.row_dropped(1), 1);
+  for (int g = 2; g < 2 * kN + 1; ++g) {
+    EXPECT_EQ(cond.row_dropped(g), 0) << g;
+    EXPECT_NEAR(cond.A.row(g).norm(), 1.0, 1e-12) << "rows are scaled to unit norm";
+  }
+}
+
+class RtiShift : public ::testing::TestWithParam<ShiftStrategy> {};
+
+TEST_P(RtiShift, ClosedLoopConvergesToSqpOptimum) {
+  const Problem prob;
+  RtiSettings s;
+  s.shift = GetParam();
+  RtiSolver<Problem> rti(prob, s);
+  setAllParams(rti, blockedParam());
+  State x = test::Unicycle::makeState(0, 0, 0, 0);
+  rti.initialize(x, Input::Zero());
+  int failures = 0;
+  x = closedLoop(rti, prob, x, 200, nullptr, &failures);
+  EXPECT_EQ(failures, 0);
+  EXPECT_NEAR(x(0), 1.5, 1e-4) << "rests on the obstacle boundary";
+  // One more RTI step from the settled state, then the SQP optimum from the same state.
+  rti.prepare();
+  Input u;
+  ASSERT_EQ(rti.feedback(x, u), Status::Solved);
+  SqpSolver<Problem> sqp(prob);
+  setAllParams(sqp, blockedParam());
+  sqp.initialize(x, Input::Zero());
+  ASSERT_EQ(sqp.solve(x), SqpStatus::Converged);
+  double du = 0.0, dxs = 0.0;
+  for (int k = 0; k < kN; ++k)
+    du = std::max(du, (rti.inputs()[k] - sqp.inputs()[k]).lpNorm<Eigen::Infinity>());
+  for (int k = 0; k <= kN; ++k)
+    dxs = std::max(dxs, (rti.states()[k] - sqp.states()[k]).lpNorm<Eigen::Infinity>());
+  EXPECT_LT(du, 1e-6);
+  EXPECT_LT(dxs, 1e-6);
+  std::printf("RTI plan vs SQP optimum after 200 steps: inputs %.2e, states %.2e\n", du, dxs);
+}
+
+INSTANTIATE_TEST_SUITE_P(Strategies, RtiShift,
+                         ::testing::Values(ShiftStrategy::DuplicateLast,
+                                           ShiftStrategy::ResimulateLast));
+
+TEST(CoreRti, HotStartUsesFewerQpIterationsThanCold) {
+  const Problem prob;
+  int iters[3] = {0, 0, 0};
+  const QpStart starts[3] = {QpStart::Hot, QpStart::Warm, QpStart::Cold};
+  for (int i = 0; i < 3; ++i) {
+    RtiSettings s;
+    s.qp_start = starts[i];
+    RtiSolver<Problem> rti(prob, s);
+    setAllParams(rti, detourParam());
+    State x = test::Unicycle::makeState(0, 0, 0, 0);
+    rti.initialize(x, Input::Zero());
+    int failures = 0;
+    closedLoop(rti, prob, x, 60, &iters[i], &failures);
+    EXPECT_EQ(failures, 0);
+  }
+  std::printf("feedback QP iterations over 60 steps: hot %d, warm %d, cold %d\n", iters[0],
+              iters[1], iters[2]);
+  EXPECT_LT(iters[0], iters[2]);
+  EXPECT_LT(iters[1], iters[2]);
+}
+
+// Moving at 1 m/s, 5 cm from an obstacle: no admissible deceleration or turn avoids it.
+State collisionCourse() { return test::Unicycle::makeState(1.2, 0, 0, 1.0); }
+Param smallObstacle() { return Problem::param(3.0, 0.0, 0.0, 0.0, 1.5, 0.0, 0.25); }
+
+TEST(CoreSoftening, InfeasibleProblemIsSolvedWithSlacksAndSaysSo) {
+  const Problem prob;
+  RtiSolver<Problem> rti(prob);
+  setAllParams(rti, smallObstacle());
+  const State x0 = collisionCourse();
+  rti.initialize(x0, Input::Zero());
+  ASSERT_EQ(rti.prepare(), Status::Solved);
+  Input u;
+  EXPECT_EQ(rti.feedback(x0, u), Status::SolvedSoftened);
+  EXPECT_TRUE(rti.info().softened);
+  EXPECT_GT(rti.info().slack_total, 1e-3);
+  EXPECT_EQ(rti.info().qp_status, qp::QpStatus::Optimal);
+  // The step satisfies every linearised row up to the slack of its row type, and the hard
+  // rows (speed limit) exactly.
+  const auto& core = rti.core();
+  const auto& cond = core.condensing();
+  double worst_soft = 0.0, worst_hard = 0.0;
+  for (int g = 0; g < 2 * kN + 1; ++g) {
+    if (cond.row_dropped(g)) continue;
+    const double v = detail::Shooting<Problem>::violation(cond.A.row(g).dot(core.du()),
+                                                          core.lbA()(g), core.ubA()(g)) /
+                     cond.row_scale(g);
+    const bool soft = g % 2 == 0;  // obstacle rows (stage row 0, terminal row)
+    (soft ? worst_soft : worst_hard) = std::max(soft ? worst_soft : worst_hard, v);
+  }
+  EXPECT_GT(worst_soft, 1e-3);
+  EXPECT_LE(worst_soft, rti.info().slack_max + 1e-9);
+  EXPECT_LT(worst_hard, 1e-9);
+  EXPECT_LE(u.cwiseAbs().maxCoeff(), 1.0 + 1e-12);
+  std::printf("softened: slack total %.4f max %.4f\n", rti.info().slack_total,
+              rti.info().slack_max);
+}
+
+TEST(CoreSoftening, InfeasibleWithoutSoftenableRowsKeepsThePlan) {
+  Problem prob;
+  prob.soft_obstacle = false;
+  RtiSolver<Problem> rti(prob);
+  setAllParams(rti, smallObstacle());
+  const State x0 = collisionCourse();
+  rti.initialize(x0, Input(-0.3, 0.2));
+  ASSERT_EQ(rti.prepare(), Status::Solved);
+  const std::vector<State> xs = rti.states();
+  Input u;
+  EXPECT_EQ(rti.feedback(x0, u), Status::QpInfeasible);
+  EXPECT_FALSE(rti.info().softened);
+  EXPECT_EQ(rti.states(), xs);
+  EXPECT_EQ(u, Input(-0.3, 0.2)) << "safe input: the plan's input for this sample";
+}
+
+TEST(CoreSoftening, FeasibleProblemHasZeroSlacksAndTheHardSolution) {
+  const Problem prob;
+  RtiSettings hard_s, soft_s;
+  soft_s.always_soften = true;
+  RtiSolver<Problem> hard(prob, hard_s), soft(prob, soft_s);
+  setAllParams(hard, detourParam());
+  setAllParams(soft, detourParam());
+  State x = test::Unicycle::makeState(0, 0, 0, 0);
+  hard.initialize(x, Input::Zero());
+  soft.initialize(x, Input::Zero());
+  const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
+  double max_diff = 0.0, max_slack = 0.0;
+  int active_steps = 0;
+  for (int i = 0; i < 40; ++i) {
+    hard.prepare();
+    soft.prepare();
+    Input uh, us;
+    ASSERT_EQ(hard.feedback(x, uh), Status::Solved);
+    ASSERT_EQ(soft.feedback(x, us), Status::SolvedSoftened);  // softened QP solved directly
+    max_slack = std::max(max_slack, soft.info().slack_total);
+    for (int k = 0; k < kN; ++k)
+      max_diff =
+          std::max(max_diff, (hard.inputs()[k] - soft.inputs()[k]).lpNorm<Eigen::Infinity>());
+    if (maxAbs(hard.core().rowDuals()) > 1e-6) ++active_steps;
+    State xn;
+    plant.integrate(x, uh, xn);
+    x = xn;
+  }
+  EXPECT_GT(active_steps, 5) << "rows must be active for the comparison to mean something";
+  EXPECT_LT(max_slack, 1e-9);
+  EXPECT_LT(max_diff, 1e-7);
+  std::printf("feasible softening: max slack %.2e, max input difference %.2e\n", max_slack,
+              max_diff);
+}
+
+TEST(CoreLoop, PrepareFeedbackAndSqpAllocateNothing) {
+  static_assert(noexcept(std::declval<RtiSolver<Problem>&>().prepare()));
+  static_assert(noexcept(
+      std::declval<RtiSolver<Problem>&>().feedback(std::declval<State>(), std::declval<Input&>())));
+  static_assert(noexcept(std::declval<SqpSolver<Problem>&>().solve(std::declval<State>())));
+  if (!test::allocationCountingAvailable()) GTEST_SKIP() << "allocation counting unavailable";
+  const Problem prob;
+  Problem hard_prob;
+  hard_prob.soft_obstacle = false;
+  RtiSolver<Problem> rti(prob), rti_hard(hard_prob);
+  SqpSolver<Problem> sqp(prob);
+  setAllParams(rti, detourParam());
+  setAllParams(sqp, detourParam());
+  setAllParams(rti_hard, smallObstacle());
+  State x = test::Unicycle::makeState(0, 0, 0, 0);
+  rti.initialize(x, Input::Zero());
+  sqp.initialize(x, Input::Zero());
+  rti_hard.initialize(collisionCourse(), Input::Zero());
+  const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
+  State bad = x;
+  bad(2) = std::numeric_limits<double>::quiet_NaN();
+  const int asserts_before = test::eigenAssertFailures().load();
+  test::AllocationCounter counter;
+  Eigen::internal::set_is_malloc_allowed(false);
+  int solved = 0;
+  for (int i = 0; i < 40; ++i) {
+    rti.prepare();
+    Input u;
+    solved += rti.feedback(x, u) == Status::Solved;
+    State xn;
+    plant.integrate(x, u, xn);
+    x = xn;
+  }
+  rti.prepare();
+  Input u;
+  const Status bad_status = rti.feedback(bad, u);
+  // Softened and infeasible paths.
+  rti.setParameter(0, smallObstacle());
+  rti_hard.prepare();
+  const Status infeasible = rti_hard.feedback(collisionCourse(), u);
+  const SqpStatus sqp_status = sqp.solve(test::Unicycle::makeState(0, 0, 0, 0));
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_EQ(test::eigenAssertFailures().load(), asserts_before);
+  EXPECT_EQ(solved, 40);
+  EXPECT_EQ(bad_status, Status::InvalidMeasurement);
+  EXPECT_EQ(infeasible, Status::QpInfeasible);
+  EXPECT_EQ(sqp_status, SqpStatus::Converged);
+}
+
+TEST(CoreLoop, SoftenedPathAllocatesNothing) {
+  if (!test::allocationCountingAvailable()) GTEST_SKIP() << "allocation counting unavailable";
+  const Problem prob;
+  RtiSolver<Problem> rti(prob);
+  setAllParams(rti, smallObstacle());
+  rti.initialize(collisionCourse(), Input::Zero());
+  test::AllocationCounter counter;
+  Eigen::internal::set_is_malloc_allowed(false);
+  rti.prepare();
+  Input u;
+  const Status st = rti.feedback(collisionCourse(), u);
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_EQ(st, Status::SolvedSoftened);
+}
+
+class CoreBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    setAllParams(rti, detourParam());
+    x = test::Unicycle::makeState(0, 0, 0, 0);
+    rti.initialize(x, Input(0.4, 0.1));
+    // One good step so that a plan exists and time has advanced.
+    ASSERT_EQ(rti.prepare(), Status::Solved);
+    Input u;
+    ASSERT_EQ(rti.feedback(x, u), Status::Solved);
+    ASSERT_EQ(rti.prepare(), Status::Solved);
+    xs = rti.states();
+    us = rti.inputs();
+    expected_safe = us[0];
+  }
+  Problem prob;
+  RtiSolver<Problem> rti{prob};
+  State x;
+  std::vector<State> xs;
+  std::vector<Input> us;
+  Input expected_safe;
+};
+
+TEST_F(CoreBadInput, NanOrInfMeasurementIsRejectedAndThePlanKept) {
+  for (double bad :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    State x0 = x;
+    x0(1) = bad;
+    Input u = Input::Constant(123.0);
+    EXPECT_EQ(rti.feedback(x0, u), Status::InvalidMeasurement);
+    EXPECT_EQ(rti.states(), xs);
+    EXPECT_EQ(rti.inputs(), us);
+    EXPECT_EQ(u, expected_safe);
+    EXPECT_EQ(rti.feedback(x, u), Status::NotPrepared) << "a new prepare() is needed";
+    EXPECT_EQ(u, us[1]) << "the plan's next input";
+    ASSERT_EQ(rti.prepare(), Status::Solved);
+    xs = rti.states();
+    us = rti.inputs();
+    expected_safe = us[0];
+  }
+}
+
+TEST_F(CoreBadInput, OffManifoldMeasurementIsRejected) {
+  State x0 = x;
+  x0.segment<2>(2) *= 1.5;  // |(c, s)| = 1.5: not a heading
+  Input u;
+  EXPECT_EQ(rti.feedback(x0, u), Status::InvalidMeasurement);
+  EXPECT_EQ(rti.states(), xs);
+  EXPECT_EQ(u, expected_safe);
+}
+
+TEST_F(CoreBadInput, SlightlyOffManifoldMeasurementIsRenormalisedAndReported) {
+  State x0 = x;
+  x0.segment<2>(2) *= 1.0 + 1e-5;
+  Input u;
+  EXPECT_EQ(rti.feedback(x0, u), Status::Solved);
+  EXPECT_TRUE(rti.info().measurement_renormalized);
+  EXPECT_NEAR(rti.info().measurement_deviation, 1e-5, 1e-7);
+  EXPECT_NEAR(rti.states()[0].segment<2>(2).norm(), 1.0, 1e-15);
+}
+
+TEST_F(CoreBadInput, NonFiniteParameterRefusesPrepare) {
+  // Recreate the state before prepare(): feed back, then break a parameter.
+  Input u;
+  ASSERT_EQ(rti.feedback(x, u), Status::Solved);
+  xs = rti.states();
+  us = rti.inputs();
+  Param p = detourParam();
+  p(6) = std::numeric_limits<double>::infinity();
+  rti.setParameter(7, p);
+  EXPECT_EQ(rti.prepare(), Status::InvalidParameters);
+  EXPECT_EQ(rti.states(), xs) << "no shift on refusal";
+  Input u2;
+  EXPECT_EQ(rti.feedback(x, u2), Status::InvalidParameters);
+  EXPECT_EQ(u2, us[1]) << "the plan's input for this sample";
+  SqpSolver<Problem> sqp(prob);
+  setAllParams(sqp, p);
+  sqp.initialize(x, Input::Zero());
+  EXPECT_EQ(sqp.solve(x), SqpStatus::InvalidParameters);
+  rti.setParameter(7, detourParam());
+  EXPECT_EQ(rti.prepare(), Status::Solved);
+}
+
+TEST(CoreBadSettings, InvalidSettingsThrowNamingTheField) {
+  const Problem prob;
+  RtiSettings s;
+  s.slack_penalty = -1.0;
+  try {
+    RtiSolver<Problem> rti(prob, s);
+    FAIL() << "expected a throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("slack_penalty"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace pnmpc
