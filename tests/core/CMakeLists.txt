@@ -1,6 +1,5 @@
 pnmpc_add_test(test_core SOURCES test_core.cpp ${PNMPC_ALLOC_COUNTER})
 
-if(FALSE)
 find_package(PkgConfig)
 if(PkgConfig_FOUND)
   pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
@@ -9,5 +8,4 @@ if(IPOPT_FOUND)
   pnmpc_add_test(test_core_ipopt SOURCES test_core_ipopt.cpp LIBS PkgConfig::IPOPT)
 else()
   message(STATUS "pnmpc: Ipopt not found, test_core_ipopt skipped")
-endif()
 endif()
