@@ -2,10 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "perception/fd.hpp"
+#include "pnmpc/perception/camera.hpp"
 #include "pnmpc/perception/feature_kinematics.hpp"
 #include "pnmpc/perception/perception_terms.hpp"
+#include "support/alloc_counter.hpp"
 
 namespace {
 
@@ -100,6 +103,20 @@ TEST(PerceptionJacobians, FeatureVelocityMatchesTimeDerivativeAndCentralDifferen
   EXPECT_LT(relativeError(J_sd, centralDifference<3, 12>(fsd, Vec12::Zero())), 1e-6);
 }
 
+TEST(PerceptionJacobians, QuaternionOverloadAgreesWithTheRotationMatrixOne) {
+  const Scene sc;
+  const Eigen::Quaterniond q(0.95, 0.1, -0.2, 0.3);  // [w x y z], normalised inside
+  Eigen::Vector3d s1, sd1, s2, sd2;
+  FeatureStateJacobian J1, Jd1, J2, Jd2;
+  pnmpc::featureKinematics(sc.ext, sc.p, q, sc.v, sc.w, sc.p_M, sc.v_M, s1, sd1, &J1, &Jd1);
+  pnmpc::featureKinematics(sc.ext, sc.p, sc.R, sc.v, sc.w, sc.p_M, sc.v_M, s2, sd2, &J2, &Jd2);
+  EXPECT_LT((s1 - s2).norm(), 1e-14);
+  EXPECT_LT((sd1 - sd2).norm(), 1e-14);
+  EXPECT_LT((J1 - J2).norm() + (Jd1 - Jd2).norm(), 1e-13);
+  const Eigen::Vector4d wxyz(0.95, 0.1, -0.2, 0.3);
+  EXPECT_LT((pnmpc::rotationFromWxyz(wxyz) - sc.R).norm(), 1e-14);
+}
+
 TEST(PerceptionJacobians, CameraTwistMatchesCentralDifferences) {
   const Scene sc;
   Eigen::Vector3d vc, wc;
@@ -174,6 +191,35 @@ TEST(PerceptionJacobians, ChainedCosBetaThroughTheStateMatchesCentralDifferences
     return out;
   };
   EXPECT_LT(relativeError(J_cd_x, centralDifference<1, 12>(f, Vec12::Zero())), 1e-6);
+}
+
+TEST(PerceptionTerms, ControlLoopFunctionsAllocateNothing) {
+  if (!pnmpc::test::allocationCountingAvailable()) GTEST_SKIP() << "allocation counting off";
+  const Scene sc;
+  pnmpc::CameraConfig cfg;
+  cfg.intrinsics = {600.0, 600.0, 320.0, 240.0, 640, 480, {}};
+  cfg.extrinsics = sc.ext;
+  const pnmpc::Camera cam(cfg);
+  Eigen::Vector3d s, sd, vc, wc;
+  FeatureStateJacobian J_s, J_sd, J_v, J_w;
+  pnmpc::FieldOfView::Rows rows;
+  pnmpc::FieldOfView::RowsJacobian J_rows;
+  Eigen::Vector2d px;
+  pnmpc::Camera::Matrix23 J_px;
+  double c = 0.0, cd = 0.0, acc = 0.0;
+  Eigen::RowVector3d J_c, J_cd_s, J_cd_sd;
+  pnmpc::test::AllocationCounter counter;
+  for (int k = 0; k < 100; ++k) {
+    pnmpc::featureKinematics(sc.ext, sc.p, sc.R, sc.v, sc.w, sc.p_M, sc.v_M, s, sd, &J_s, &J_sd);
+    pnmpc::cameraTwist(sc.ext, sc.R, sc.v, sc.w, vc, wc, &J_v, &J_w);
+    cam.fov().rows(s, rows, &J_rows);
+    cam.project(s, px, &J_px);
+    pnmpc::cosBeta(s, c, &J_c);
+    pnmpc::cosBetaRate(s, sd, cd, &J_cd_s, &J_cd_sd);
+    acc += c + cd + rows.sum() + px.sum();
+  }
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_TRUE(std::isfinite(acc));
 }
 
 TEST(PerceptionTerms, DegenerateFeatureIsAStatusNotNaN) {

@@ -75,6 +75,18 @@ inline void featureKinematics(const CameraExtrinsics& ext, const Eigen::Vector3d
   }
 }
 
+/// The same for a Hamilton unit quaternion q (body -> world), the perturbation being
+/// q <- q ⊗ Exp(dtheta). Eigen::Quaterniond(w, x, y, z) takes the [w x y z] order.
+inline void featureKinematics(const CameraExtrinsics& ext, const Eigen::Vector3d& p,
+                              const Eigen::Quaterniond& q, const Eigen::Vector3d& v,
+                              const Eigen::Vector3d& omega, const Eigen::Vector3d& p_M,
+                              const Eigen::Vector3d& v_M, Eigen::Vector3d& s,
+                              Eigen::Vector3d& s_dot, FeatureStateJacobian* J_s_x = nullptr,
+                              FeatureStateJacobian* J_sdot_x = nullptr) noexcept {
+  featureKinematics(ext, p, q.normalized().toRotationMatrix(), v, omega, p_M, v_M, s, s_dot, J_s_x,
+                    J_sdot_x);
+}
+
 /// Camera twist in the camera frame from the vehicle state:
 ///   v_c = R_BC^T (R^T v + omega x p_BC),  omega_c = R_BC^T omega.
 /// These are the u_EKF of (9b). J_vc_x, J_wc_x (optional): 3x12 in [dp dtheta dv domega],
