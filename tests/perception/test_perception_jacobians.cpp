@@ -117,6 +117,18 @@ TEST(PerceptionJacobians, QuaternionOverloadAgreesWithTheRotationMatrixOne) {
   EXPECT_LT((pnmpc::rotationFromWxyz(wxyz) - sc.R).norm(), 1e-14);
 }
 
+TEST(PerceptionJacobians, MarkerPoseInCameraMapsMarkerPointsLikeTheVehicleGeometry) {
+  const Scene sc;
+  const Eigen::Matrix3d R_WM =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1.0, -0.5, 0.2).normalized()).toRotationMatrix();
+  Eigen::Matrix3d R_CM;
+  Eigen::Vector3d t_CM;
+  pnmpc::markerPoseInCamera(sc.ext, sc.p, sc.R, sc.p_M, R_WM, R_CM, t_CM);
+  const Eigen::Vector3d x_M(0.1, -0.05, 0.0);  // a point on the marker
+  const Eigen::Vector3d direct = pnmpc::featureInCamera(sc.ext, sc.p, sc.R, sc.p_M + R_WM * x_M);
+  EXPECT_LT((R_CM * x_M + t_CM - direct).norm(), 1e-14);
+}
+
 TEST(PerceptionJacobians, CameraTwistMatchesCentralDifferences) {
   const Scene sc;
   Eigen::Vector3d vc, wc;

@@ -129,4 +129,14 @@ inline void cameraTwistCovariance(const CameraExtrinsics& ext, const Eigen::Matr
   Sigma_u = 0.5 * (Sigma_u + Sigma_u.transpose()).eval();
 }
 
+/// Pose of a world marker (p_WM, R_WM) in the camera frame for the vehicle at (p, R):
+/// t_CM = s of featureInCamera, R_CM = R_BC^T R^T R_WM. What the synthetic camera renders.
+inline void markerPoseInCamera(const CameraExtrinsics& ext, const Eigen::Vector3d& p,
+                               const Eigen::Matrix3d& R, const Eigen::Vector3d& p_WM,
+                               const Eigen::Matrix3d& R_WM, Eigen::Matrix3d& R_CM,
+                               Eigen::Vector3d& t_CM) noexcept {
+  t_CM = featureInCamera(ext, p, R, p_WM);
+  R_CM.noalias() = ext.R_BC.transpose() * (R.transpose() * R_WM);
+}
+
 }  // namespace pnmpc
