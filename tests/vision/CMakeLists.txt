@@ -1,7 +1,8 @@
-set(_pnmpc_vision_tests test_vision_detection test_covariance_monte_carlo)
+set(_pnmpc_vision_tests test_vision_detection test_covariance_monte_carlo test_vision_pipeline)
 pnmpc_add_test(test_vision_detection SOURCES test_vision_detection.cpp LIBS pnmpc::vision)
 pnmpc_add_test(test_covariance_monte_carlo SOURCES test_covariance_monte_carlo.cpp
                LIBS pnmpc::vision)
+pnmpc_add_test(test_vision_pipeline SOURCES test_vision_pipeline.cpp LIBS pnmpc::vision)
 
 # GCC 12 false positives inside its AVX-512 intrinsics with -march=native (GCC bug 105593);
 # same flags as the pending change to cmake/pnmpcWarnings.cmake.

@@ -27,6 +27,9 @@ struct ArucoDetectorConfig {
   /// gross errors in our renders (docs/perception.md).
   ArucoCornerRefinement corner_refinement = ArucoCornerRefinement::Subpixel;
   int corner_refinement_window = 5;  ///< half-size in pixels, OpenCV's default (>= 1)
+  /// Markers with a corner closer than this to the image border (pixels) are reported as
+  /// AtImageBorder and get no pose: a marker cut by the border has a wrong corner there.
+  double min_border_distance = 3.0;
 };
 
 /// One detected marker: id, corners, pose in the camera frame and both covariances.
@@ -83,6 +86,17 @@ class ArucoDetector {
   const ArucoDetectorConfig& config() const noexcept { return config_; }
 
  private:
+  bool nearBorder(const MarkerCorners& c) const noexcept {
+    const double b = config_.min_border_distance;
+    for (int i = 0; i < 4; ++i) {
+      if (c(2 * i) < b || c(2 * i + 1) < b || c(2 * i) > config_.intrinsics.width - 1 - b ||
+          c(2 * i + 1) > config_.intrinsics.height - 1 - b) {
+        return true;
+      }
+    }
+    return false;
+  }
+
   static int refinementMethod(ArucoCornerRefinement r) noexcept {
     switch (r) {
       case ArucoCornerRefinement::None:
@@ -104,6 +118,9 @@ class ArucoDetector {
     }
     if (!(c.pixel_sigma >= 0.0) || !std::isfinite(c.pixel_sigma)) {
       throw std::invalid_argument("ArucoDetectorConfig: pixel_sigma must be finite and >= 0 px");
+    }
+    if (!(c.min_border_distance >= 0.0)) {
+      throw std::invalid_argument("ArucoDetectorConfig: min_border_distance must be >= 0 px");
     }
     if (c.corner_refinement_window < 1) {
       throw std::invalid_argument("ArucoDetectorConfig: corner_refinement_window must be >= 1");

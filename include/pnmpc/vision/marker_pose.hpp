@@ -16,7 +16,8 @@ enum class MarkerPoseStatus {
   Ok,
   DegenerateCorners,  ///< non-convex, collinear or coincident corners: no PnP attempted
   PnpFailed,          ///< solvePnP returned false or a non-finite / behind-camera pose
-  CovarianceFailed    ///< pose found, but the covariance is undefined (status in the estimate)
+  CovarianceFailed,   ///< pose found, but the covariance is undefined (status in the estimate)
+  AtImageBorder       ///< (detector) a corner touches the image border: no pose
 };
 
 /// One marker pose measurement in the camera frame.
