@@ -134,6 +134,40 @@ TEST(VisionDetection, HalfOccludedMarkerIsNotDetectedAndTwoMarkersAreBothFound) 
   }
 }
 
+TEST(VisionDetection, MarkerTouchingTheImageBorderGetsNoPose) {
+  // Panning the camera so that the marker slides out through the left image border: every
+  // pose that is reported stays within 1 cm; near the border the detector says AtImageBorder
+  // (OpenCV alone returns a quad 6-7 px inside the true one when the black border is cut).
+  const pnmpc::CameraIntrinsics K{600.0, 600.0, 320.0, 240.0, 640, 480, {}};
+  SyntheticCamera cam = makeCamera(K);
+  pnmpc::ArucoDetectorConfig c;
+  c.intrinsics = K;
+  c.marker_size = 0.25;
+  const ArucoDetector det(c);
+  int at_border = 0, ok = 0;
+  for (double pan = 0.30; pan < 0.47; pan += 0.01) {
+    const Eigen::Matrix3d R_WC =
+        Eigen::AngleAxisd(pan, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    SyntheticMarker m;
+    m.id = 4;
+    m.size = 0.25;
+    m.R_CM =
+        R_WC.transpose() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    m.t_CM = R_WC.transpose() * Eigen::Vector3d(0.05, -0.05, 1.5);
+    std::vector<MarkerDetection> out;
+    det.detect(cam.render({m}), out);
+    for (const MarkerDetection& d : out) {
+      if (d.status == pnmpc::MarkerPoseStatus::Ok) {
+        ++ok;
+        EXPECT_LT((d.pose.t_CM - m.t_CM).norm(), 0.01) << "pan " << pan;
+      }
+      at_border += d.status == pnmpc::MarkerPoseStatus::AtImageBorder;
+    }
+  }
+  EXPECT_GT(ok, 8);
+  EXPECT_GE(at_border, 1);
+}
+
 TEST(VisionDetection, DistortedCameraIsRenderedAndUndistortedConsistently) {
   pnmpc::CameraIntrinsics K = camera();
   K.distortion = {-0.12, 0.03, 0.0005, -0.0003, 0.0};

@@ -76,8 +76,9 @@ PipelineStats runPipeline(double position_noise_density) {
       m.size = size;
       m.R_CM = R_WC.transpose() * R_WM;
       m.t_CM = s_true;
-      // Marker (half-width ~50 px) entirely inside the image.
-      st.in_view += s_true.z() > 0.0 && std::abs(600.0 * s_true.x() / s_true.z()) < 320.0 - 60.0;
+      // Marker (half-width ~50 px) inside the image with the one-cell (~17 px) margin the
+      // detector requires (ArucoDetectorConfig::min_border_distance).
+      st.in_view += s_true.z() > 0.0 && std::abs(600.0 * s_true.x() / s_true.z()) < 320.0 - 70.0;
       std::vector<pnmpc::MarkerDetection> found;
       det.detect(cam.render({m}), found);
       for (const pnmpc::MarkerDetection& d : found) {

@@ -2,6 +2,7 @@
 // EKF fuses. Not for the control loop: detection allocates (it runs at camera rate).
 #pragma once
 
+#include <algorithm>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -27,8 +28,10 @@ struct ArucoDetectorConfig {
   /// gross errors in our renders (docs/perception.md).
   ArucoCornerRefinement corner_refinement = ArucoCornerRefinement::Subpixel;
   int corner_refinement_window = 5;  ///< half-size in pixels, OpenCV's default (>= 1)
-  /// Markers with a corner closer than this to the image border (pixels) are reported as
-  /// AtImageBorder and get no pose: a marker cut by the border has a wrong corner there.
+  /// Markers with a corner closer to the image border than this (pixels) or than one marker
+  /// cell are reported as AtImageBorder and get no pose: when the marker's black border
+  /// touches the image edge, OpenCV 4.6 can return a quad a few pixels inside the true one
+  /// (6-7 px on every corner in our renders) with status Ok.
   double min_border_distance = 3.0;
 };
 
@@ -75,6 +78,12 @@ class ArucoDetector {
         c(2 * i) = corners[k][i].x;
         c(2 * i + 1) = corners[k][i].y;
       }
+      if (nearBorder(c)) {
+        d.status = MarkerPoseStatus::AtImageBorder;
+        d.pose.corners = c;
+        out.push_back(d);
+        continue;
+      }
       d.status = estimateMarkerPose(config_.intrinsics, config_.marker_size, c, config_.pixel_sigma,
                                     d.pose);
       good += d.status == MarkerPoseStatus::Ok ? 1 : 0;
@@ -87,7 +96,12 @@ class ArucoDetector {
 
  private:
   bool nearBorder(const MarkerCorners& c) const noexcept {
-    const double b = config_.min_border_distance;
+    double perimeter = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      perimeter += (c.segment<2>(2 * i) - c.segment<2>(2 * ((i + 1) % 4))).norm();
+    }
+    const double cell = 0.25 * perimeter / (dictionary_.markerBits() + 2);
+    const double b = std::max(config_.min_border_distance, cell);
     for (int i = 0; i < 4; ++i) {
       if (c(2 * i) < b || c(2 * i + 1) < b || c(2 * i) > config_.intrinsics.width - 1 - b ||
           c(2 * i + 1) > config_.intrinsics.height - 1 - b) {
