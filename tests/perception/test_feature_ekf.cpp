@@ -366,6 +366,12 @@ TEST(FeatureEkf, NonFiniteAndInvalidInputsAreRejectedWithoutStateChange) {
   EXPECT_EQ(ekf.predict(nan, zero, zero, Su), FeatureEkfStatus::RejectedNonFinite);
   EXPECT_EQ(ekf.predict(0.0, zero, zero, Su), FeatureEkfStatus::RejectedInvalid);
   EXPECT_EQ(ekf.predict(-0.01, zero, zero, Su), FeatureEkfStatus::RejectedInvalid);
+  Mat6 Su_bad = Su;
+  Su_bad(1, 1) = -1.0;
+  EXPECT_EQ(ekf.predict(0.002, zero, zero, Su_bad), FeatureEkfStatus::RejectedInvalid);
+  Su_bad = Su;
+  Su_bad(0, 3) = 0.5;  // not symmetric
+  EXPECT_EQ(ekf.predict(0.002, zero, zero, Su_bad), FeatureEkfStatus::RejectedInvalid);
   EXPECT_EQ(ekf.update(Eigen::Vector3d(0.1, nan, 2.0), R), FeatureEkfStatus::RejectedNonFinite);
   Eigen::Matrix3d R_bad = R;
   R_bad(0, 0) = -1.0;

@@ -129,6 +129,20 @@ TEST(PerceptionJacobians, MarkerPoseInCameraMapsMarkerPointsLikeTheVehicleGeomet
   EXPECT_LT((R_CM * x_M + t_CM - direct).norm(), 1e-14);
 }
 
+TEST(PerceptionJacobians, FeatureInWorldInvertsFeatureInCamera) {
+  const Scene sc;
+  const Eigen::Vector3d s = pnmpc::featureInCamera(sc.ext, sc.p, sc.R, sc.p_M);
+  Eigen::Matrix3d J;
+  EXPECT_LT((pnmpc::featureInWorld(sc.ext, sc.p, sc.R, s, &J) - sc.p_M).norm(), 1e-14);
+  const auto f = [&](const Eigen::Vector3d& x) {
+    return pnmpc::featureInWorld(sc.ext, sc.p, sc.R, x);
+  };
+  EXPECT_LT(relativeError(J, centralDifference<3, 3>(f, s)), 1e-6);
+  // A world velocity expressed in the camera frame maps back to itself.
+  const Eigen::Vector3d m = sc.ext.R_BC.transpose() * sc.R.transpose() * sc.v_M;
+  EXPECT_LT((pnmpc::featureVelocityInWorld(sc.ext, sc.R, m) - sc.v_M).norm(), 1e-14);
+}
+
 TEST(PerceptionJacobians, CameraTwistMatchesCentralDifferences) {
   const Scene sc;
   Eigen::Vector3d vc, wc;

@@ -152,13 +152,18 @@ class FeatureEkf {
   }
 
   /// Propagates over dt (> 0) with the camera twist (v_c, omega_c) in the camera frame and its
-  /// 6x6 covariance Sigma_u (order [v_c; omega_c]): P <- F P F^T + G Sigma_u G^T + Q(dt).
+  /// 6x6 covariance Sigma_u (order [v_c; omega_c], symmetric with a non-negative diagonal):
+  /// P <- F P F^T + G Sigma_u G^T + Q(dt).
   FeatureEkfStatus predict(double dt, const Eigen::Vector3d& v_c, const Eigen::Vector3d& omega_c,
                            const InputCovariance& Sigma_u) noexcept {
     if (!std::isfinite(dt) || !v_c.allFinite() || !omega_c.allFinite() || !Sigma_u.allFinite()) {
       return FeatureEkfStatus::RejectedNonFinite;
     }
-    if (!(dt > 0.0)) return FeatureEkfStatus::RejectedInvalid;
+    if (!(dt > 0.0) || !(Sigma_u.diagonal().minCoeff() >= 0.0) ||
+        !((Sigma_u - Sigma_u.transpose()).cwiseAbs().maxCoeff() <=
+          1e-9 * (1.0 + Sigma_u.cwiseAbs().maxCoeff()))) {
+      return FeatureEkfStatus::RejectedInvalid;
+    }
     if (track_ == TrackState::Uninitialized) return FeatureEkfStatus::NotInitialized;
     State x_next;
     StateJacobian F;

@@ -139,4 +139,21 @@ inline void markerPoseInCamera(const CameraExtrinsics& ext, const Eigen::Vector3
   R_CM.noalias() = ext.R_BC.transpose() * (R.transpose() * R_WM);
 }
 
+/// Inverse of featureInCamera: the world position p_M = p + R (p_BC + R_BC s) of a feature seen
+/// at s, the step that turns the EKF estimate into the OCP's world feature parameter. J_pM_s
+/// (optional) is R R_BC, so the position covariance maps as J Sigma_s J^T.
+inline Eigen::Vector3d featureInWorld(const CameraExtrinsics& ext, const Eigen::Vector3d& p,
+                                      const Eigen::Matrix3d& R, const Eigen::Vector3d& s,
+                                      Eigen::Matrix3d* J_pM_s = nullptr) noexcept {
+  if (J_pM_s != nullptr) J_pM_s->noalias() = R * ext.R_BC;
+  return p + R * (ext.p_BC + ext.R_BC * s);
+}
+
+/// World velocity v_M = R R_BC m of a target whose own velocity is m in the camera frame (the
+/// second half of the constant-velocity EKF state), for the OCP's moving-feature prediction.
+inline Eigen::Vector3d featureVelocityInWorld(const CameraExtrinsics& ext, const Eigen::Matrix3d& R,
+                                              const Eigen::Vector3d& m) noexcept {
+  return R * (ext.R_BC * m);
+}
+
 }  // namespace pnmpc

@@ -18,7 +18,7 @@
 namespace pnmpc::detail {
 
 /// A predefined ArUco dictionary (cv::aruco::DICT_4X4_50, ...) in whichever form the
-/// installed OpenCV uses.
+/// installed OpenCV uses. Invariant: dict_ holds a loaded predefined dictionary.
 class ArucoDictionary {
  public:
   explicit ArucoDictionary(int predefined)
