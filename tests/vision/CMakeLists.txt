@@ -1,3 +1,8 @@
+# Needs OpenCV (PNMPC_WITH_VISION).
+if(NOT TARGET pnmpc::vision)
+  return()
+endif()
+
 set(_pnmpc_vision_tests test_vision_detection test_covariance_monte_carlo test_vision_pipeline)
 pnmpc_add_test(test_vision_detection SOURCES test_vision_detection.cpp LIBS pnmpc::vision)
 pnmpc_add_test(test_covariance_monte_carlo SOURCES test_covariance_monte_carlo.cpp

@@ -57,7 +57,8 @@ class SyntheticCamera {
   /// Restarts the noise sequence.
   void reseed(unsigned long long seed) { rng_ = cv::RNG(seed); }
 
-  /// Renders the markers into a new CV_8UC1 image; statuses (optional) gets one per marker.
+  /// Renders the markers into a new CV_8UC1 image, nearer markers over farther ones;
+  /// statuses (optional) gets one per marker, in the order given.
   /// A marker with any corner of its quiet border at depth <= 1 mm is not drawn
   /// (BehindCamera); one whose projection misses the image is OutOfView.
   cv::Mat render(const std::vector<SyntheticMarker>& markers,
@@ -65,11 +66,15 @@ class SyntheticCamera {
     const CameraIntrinsics& K = config_.intrinsics;
     const int S = config_.supersample;
     cv::Mat hi(K.height * S, K.width * S, CV_8UC1, cv::Scalar(config_.background));
-    if (statuses != nullptr) statuses->clear();
-    for (const SyntheticMarker& m : markers) {
-      const RenderStatus st = drawMarker(m, hi);
-      if (statuses != nullptr) statuses->push_back(st);
-    }
+    // Painter's algorithm: the farthest marker first, so nearer ones occlude it.
+    std::vector<std::size_t> order(markers.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return markers[a].t_CM.z() > markers[b].t_CM.z();
+    });
+    std::vector<RenderStatus> st(markers.size(), RenderStatus::InvalidMarker);
+    for (std::size_t i : order) st[i] = drawMarker(markers[i], hi);
+    if (statuses != nullptr) *statuses = st;
     cv::Mat img;
     cv::resize(hi, img, cv::Size(K.width, K.height), 0.0, 0.0, cv::INTER_AREA);
     if (!map_x_.empty()) {
