@@ -181,6 +181,24 @@ TEST(VisionDetection, DistortedCameraIsRenderedAndUndistortedConsistently) {
   EXPECT_LT(angleBetween(out[0].pose.R_CM, m.R_CM) * 180.0 / M_PI, 1.0);
 }
 
+TEST(VisionDetection, NearerMarkerHidesTheFartherOneWhateverTheOrderGiven) {
+  const pnmpc::CameraIntrinsics K = camera();
+  const ArucoDetector det = makeDetector(K);
+  const SyntheticMarker near_m = facing(1.0, 0.0, 1), far_m = facing(3.0, 0.0, 2);  // same ray
+  for (bool near_first : {true, false}) {
+    SyntheticCamera cam = makeCamera(K);
+    std::vector<RenderStatus> st;
+    const cv::Mat img =
+        near_first ? cam.render({near_m, far_m}, &st) : cam.render({far_m, near_m}, &st);
+    EXPECT_EQ(st[0], RenderStatus::Rendered);
+    EXPECT_EQ(st[1], RenderStatus::Rendered);
+    std::vector<MarkerDetection> out;
+    EXPECT_EQ(det.detect(img, out), 1);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].id, 1);
+  }
+}
+
 TEST(VisionDetection, SameSeedGivesTheSameFrame) {
   const pnmpc::CameraIntrinsics K = camera();
   SyntheticCamera a = makeCamera(K, 11), b = makeCamera(K, 11);
