@@ -75,6 +75,18 @@ inline void featureKinematics(const CameraExtrinsics& ext, const Eigen::Vector3d
   }
 }
 
+/// The same for a Hamilton unit quaternion q (body -> world), the perturbation being
+/// q <- q ⊗ Exp(dtheta). Eigen::Quaterniond(w, x, y, z) takes the [w x y z] order.
+inline void featureKinematics(const CameraExtrinsics& ext, const Eigen::Vector3d& p,
+                              const Eigen::Quaterniond& q, const Eigen::Vector3d& v,
+                              const Eigen::Vector3d& omega, const Eigen::Vector3d& p_M,
+                              const Eigen::Vector3d& v_M, Eigen::Vector3d& s,
+                              Eigen::Vector3d& s_dot, FeatureStateJacobian* J_s_x = nullptr,
+                              FeatureStateJacobian* J_sdot_x = nullptr) noexcept {
+  featureKinematics(ext, p, q.normalized().toRotationMatrix(), v, omega, p_M, v_M, s, s_dot, J_s_x,
+                    J_sdot_x);
+}
+
 /// Camera twist in the camera frame from the vehicle state:
 ///   v_c = R_BC^T (R^T v + omega x p_BC),  omega_c = R_BC^T omega.
 /// These are the u_EKF of (9b). J_vc_x, J_wc_x (optional): 3x12 in [dp dtheta dv domega],
@@ -115,6 +127,33 @@ inline void cameraTwistCovariance(const CameraExtrinsics& ext, const Eigen::Matr
   const Eigen::Matrix<double, 6, 12> JP = J * P_x;
   Sigma_u.noalias() = JP * J.transpose();
   Sigma_u = 0.5 * (Sigma_u + Sigma_u.transpose()).eval();
+}
+
+/// Pose of a world marker (p_WM, R_WM) in the camera frame for the vehicle at (p, R):
+/// t_CM = s of featureInCamera, R_CM = R_BC^T R^T R_WM. What the synthetic camera renders.
+inline void markerPoseInCamera(const CameraExtrinsics& ext, const Eigen::Vector3d& p,
+                               const Eigen::Matrix3d& R, const Eigen::Vector3d& p_WM,
+                               const Eigen::Matrix3d& R_WM, Eigen::Matrix3d& R_CM,
+                               Eigen::Vector3d& t_CM) noexcept {
+  t_CM = featureInCamera(ext, p, R, p_WM);
+  R_CM.noalias() = ext.R_BC.transpose() * (R.transpose() * R_WM);
+}
+
+/// Inverse of featureInCamera: the world position p_M = p + R (p_BC + R_BC s) of a feature seen
+/// at s, the step that turns the EKF estimate into the OCP's world feature parameter. J_pM_s
+/// (optional) is R R_BC, so the position covariance maps as J Sigma_s J^T.
+inline Eigen::Vector3d featureInWorld(const CameraExtrinsics& ext, const Eigen::Vector3d& p,
+                                      const Eigen::Matrix3d& R, const Eigen::Vector3d& s,
+                                      Eigen::Matrix3d* J_pM_s = nullptr) noexcept {
+  if (J_pM_s != nullptr) J_pM_s->noalias() = R * ext.R_BC;
+  return p + R * (ext.p_BC + ext.R_BC * s);
+}
+
+/// World velocity v_M = R R_BC m of a target whose own velocity is m in the camera frame (the
+/// second half of the constant-velocity EKF state), for the OCP's moving-feature prediction.
+inline Eigen::Vector3d featureVelocityInWorld(const CameraExtrinsics& ext, const Eigen::Matrix3d& R,
+                                              const Eigen::Vector3d& m) noexcept {
+  return R * (ext.R_BC * m);
 }
 
 }  // namespace pnmpc
