@@ -101,6 +101,7 @@ class GtmrOcp {
       fov_.push_back(cam.fov());
       fov_enabled_[j] = pairs[j].fov_constraint;
     }
+    active_.fill(true);
     setWeights(weights);
   }
 
@@ -132,6 +133,7 @@ class GtmrOcp {
     }
     w_stage_.template tail<NumRotors>().setConstant(w.input);
     w_terminal_ = w.terminal_scale * w_stage_.template head<kNo>();
+    for (int j = 0; j < NumPairs; ++j) setPairActive(j, active_[j]);
   }
   const GtmrWeights& weights() const noexcept { return weights_; }
 
@@ -140,6 +142,17 @@ class GtmrOcp {
   int substeps() const noexcept { return substeps_; }
   const CameraExtrinsics& pairExtrinsics(int j) const noexcept { return extrinsics_[j]; }
   const FieldOfView& pairFov(int j) const noexcept { return fov_[j]; }
+
+  /// A pair whose feature is lost contributes neither FoV rows nor perception cost until it is
+  /// active again.
+  void setPairActive(int j, bool active) noexcept {
+    active_[j] = active;
+    w_stage_(18 + 2 * j) = active ? weights_.cos_beta : 0.0;
+    w_stage_(19 + 2 * j) = active ? weights_.cos_beta_rate : 0.0;
+    w_terminal_.template segment<2>(18 + 2 * j) =
+        weights_.terminal_scale * w_stage_.template segment<2>(18 + 2 * j);
+  }
+  bool pairActive(int j) const noexcept { return active_[j]; }
 
   /// Output-map residual (6) and its Jacobian in the tangent space (no input block).
   void outputResidual(const State& x, const Param& p, Vec<kNo>& r,
@@ -227,7 +240,7 @@ class GtmrOcp {
       J.template middleRows<4>(o).setZero();
       J.template block<4, 12>(o, 0).noalias() = J_rows_s * J_s;
       lo.template segment<4>(o).setConstant(-kInf);
-      hi.template segment<4>(o).setConstant(fov_enabled_[j] ? 0.0 : kInf);
+      hi.template segment<4>(o).setConstant(fov_enabled_[j] && active_[j] ? 0.0 : kInf);
     }
   }
 
@@ -288,6 +301,7 @@ class GtmrOcp {
   std::array<CameraExtrinsics, NumPairs> extrinsics_{};
   std::vector<FieldOfView> fov_;  // one per pair, filled at construction
   std::array<bool, NumPairs> fov_enabled_{};
+  std::array<bool, NumPairs> active_{};
 };
 
 }  // namespace pnmpc
