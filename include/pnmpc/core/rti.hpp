@@ -157,6 +157,8 @@ class RtiSolver {
  private:
   using Clock = std::chrono::steady_clock;
 
+  static constexpr double kCappedIterateTolerance = 1e-6;
+
   static double elapsedUs(Clock::time_point t0) noexcept {
     return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
   }
@@ -166,7 +168,10 @@ class RtiSolver {
       case qp::QpStatus::Optimal:
         return out.softened ? Status::SolvedSoftened : Status::Solved;
       case qp::QpStatus::IterationLimit:
-        return Status::QpIterationLimit;
+        // The dual active-set method is primal feasible only at its end: a capped iterate that
+        // violates rows is not applied.
+        return out.primal_violation <= kCappedIterateTolerance ? Status::QpIterationLimit
+                                                                : Status::QpIterationRejected;
       case qp::QpStatus::Infeasible:
         return Status::QpInfeasible;
       default:

@@ -60,6 +60,7 @@ struct QpOutcome {
   int iterations = 0;
   bool softened = false;
   double slack_total = 0.0, slack_max = 0.0;
+  double primal_violation = 0.0;  ///< largest scaled bound/row violation of the QP's point
 };
 
 template <class Problem>
@@ -205,9 +206,11 @@ class Shooting {
       du_ = z.template head<kNv>();
       yb_ = soft_qp_.dualBounds().template head<kNv>();
       yc_scaled_ = soft_qp_.dualRows();
+      out.primal_violation = soft_qp_.info().primal_feasibility;
       out.slack_total = z.template tail<2 * kNs>().sum();
       out.slack_max = kNs > 0 ? z.template tail<2 * kNs>().maxCoeff() : 0.0;
     } else {
+      out.primal_violation = qp_.info().primal_feasibility;
       du_ = qp_.primal();
       yb_ = qp_.dualBounds();
       yc_scaled_ = qp_.dualRows();

@@ -31,6 +31,8 @@ inline const char* toString(Status s) noexcept {
       return "SolvedSoftened";
     case Status::QpIterationLimit:
       return "QpIterationLimit";
+    case Status::QpIterationRejected:
+      return "QpIterationRejected";
     case Status::QpInfeasible:
       return "QpInfeasible";
     case Status::QpFailure:

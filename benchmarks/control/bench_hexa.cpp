@@ -1,0 +1,28 @@
+// Tilted hexarotor, two cameras, three pairs, N = 10 and 20.
+#include "bench_loop.hpp"
+
+namespace pnmpc::bench {
+namespace {
+
+template <int N>
+void BM_HexaThreePairs(benchmark::State& state) {
+  using C = PerceptiveController<6, 3, N>;
+  typename C::Config cfg;
+  cfg.vehicle = presets::tiltedHexarotor();
+  cfg.dt = N == 10 ? 0.1 : 0.05;
+  cfg.cameras = {test::frontCamera(), test::downCamera()};
+  cfg.pairs = {{1}, {0}, {1}};
+  runLoop<C>(state, cfg,
+             {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1), Eigen::Vector3d(0.3, 0.2, 0)},
+             hoverAt(0.3, 0.0, 1.0, 0.35), hoverAt(0.0, 0.0, 1.0), 1500);
+}
+
+}  // namespace
+}  // namespace pnmpc::bench
+
+using namespace pnmpc::bench;
+#define PNMPC_LOOP_BENCHMARK(fn) \
+  BENCHMARK(fn)->UseManualTime()->Iterations(6000)->Unit(benchmark::kMicrosecond)
+
+PNMPC_LOOP_BENCHMARK(BM_HexaThreePairs<10>);
+PNMPC_LOOP_BENCHMARK(BM_HexaThreePairs<20>);

@@ -1,0 +1,89 @@
+// The 500 Hz loop harness: prepare(), feedback() and the whole step of the perceptive
+// controller, each measured per step along a real closed-loop trajectory (the plant is
+// integrated between steps, outside the timed region), with median, p95, p99 and max reported
+// as counters. Each configuration lives in its own translation unit (bench_*.cpp).
+#pragma once
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "control/control_fixtures.hpp"
+#include "pnmpc/control/controller.hpp"
+
+namespace pnmpc::bench {
+
+using Clock = std::chrono::steady_clock;
+
+inline double us(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+inline void reportPercentiles(benchmark::State& state, std::vector<double>& t, const char* prefix) {
+  if (t.empty()) return;
+  std::sort(t.begin(), t.end());
+  auto at = [&](double q) { return t[static_cast<std::size_t>(q * (t.size() - 1))]; };
+  const std::string p(prefix);
+  state.counters[p + "_p50_us"] = at(0.5);
+  state.counters[p + "_p95_us"] = at(0.95);
+  state.counters[p + "_p99_us"] = at(0.99);
+  state.counters[p + "_max_us"] = t.back();
+}
+
+// The paper's hover-to-hover with perception (quad) or a tilted hover (hexa), restarted every
+// `period` steps so the loop keeps visiting transients, active FoV rows and thrust bounds.
+template <class C>
+void runLoop(benchmark::State& state, const typename C::Config& cfg,
+             const std::vector<Eigen::Vector3d>& markers, const ReferencePoint& ref_a,
+             const ReferencePoint& ref_b, int period) {
+  using M = typename C::Model;
+  C ctrl(cfg);
+  typename M::Thrusts g;
+  ctrl.model().hoverThrusts(quatIdentity(), g);
+  const typename C::State x_start = M::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
+  typename C::State x = x_start;
+  ctrl.reset(x);
+  for (int j = 0; j < C::kNumPairs; ++j) ctrl.setFeatureWorld(j, markers[j]);
+  const Rk4<M> plant(ctrl.model(), 0.002, 1);
+  std::vector<double> tp, tf, ts;
+  tp.reserve(1 << 16);
+  tf.reserve(1 << 16);
+  ts.reserve(1 << 16);
+  long step = 0;
+  int qp_iterations = 0, failures = 0;
+  for (auto _ : state) {
+    const ReferencePoint& ref = (step / period) % 2 == 0 ? ref_a : ref_b;
+    for (int k = 0; k <= C::kHorizon; ++k) ctrl.setReference(k, ref);
+    const auto t0 = Clock::now();
+    ctrl.prepare();
+    const auto t1 = Clock::now();
+    const Status s = ctrl.feedback(x);
+    const auto t2 = Clock::now();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t0).count());
+    tp.push_back(us(t0, t1));
+    tf.push_back(us(t1, t2));
+    ts.push_back(us(t0, t2));
+    qp_iterations += ctrl.info().qp_iterations;
+    failures += planUpdated(s) ? 0 : 1;
+    typename C::State xn;
+    plant.integrate(x, ctrl.command(), xn);
+    x = xn;
+    ++step;
+  }
+  reportPercentiles(state, tp, "prepare");
+  reportPercentiles(state, tf, "feedback");
+  reportPercentiles(state, ts, "step");
+  state.counters["qp_iter_mean"] = static_cast<double>(qp_iterations) / std::max(1L, step);
+  state.counters["failures"] = failures;
+}
+
+inline ReferencePoint hoverAt(double x, double y, double z, double roll = 0.0) {
+  ReferencePoint r;
+  r.p = Eigen::Vector3d(x, y, z);
+  r.q = quatExp(Eigen::Vector3d(roll, 0.0, 0.0));
+  return r;
+}
+
+}  // namespace pnmpc::bench
