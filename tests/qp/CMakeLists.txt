@@ -3,4 +3,13 @@
 set(PNMPC_QP_GCC_FIX "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized;-Wno-uninitialized>")
 
 pnmpc_add_test(qp_random_test SOURCES qp_random_test.cpp)
-target_compile_options(qp_random_test PRIVATE ${PNMPC_QP_GCC_FIX})
+pnmpc_add_test(qp_solver_test SOURCES qp_degenerate_test.cpp qp_infeasible_test.cpp
+                                      qp_limits_test.cpp)
+foreach(t qp_random_test qp_solver_test)
+  target_compile_options(${t} PRIVATE ${PNMPC_QP_GCC_FIX})
+endforeach()
+pnmpc_add_test(qp_warm_test SOURCES qp_warm_test.cpp)
+pnmpc_add_test(qp_alloc_test SOURCES qp_alloc_test.cpp ${PNMPC_ALLOC_COUNTER})
+foreach(t qp_warm_test qp_alloc_test)
+  target_compile_options(${t} PRIVATE ${PNMPC_QP_GCC_FIX})
+endforeach()

@@ -115,6 +115,9 @@ class ActiveSetQp {
     u_.setZero(n);
     tmp_.setZero(n);
     tmp2_.setZero(n);
+    res_.setZero(n);
+    dz_.setZero(n);
+    du_.setZero(n);
     active_.setZero(n);
     active_sign_.setZero(n);
     ws_.setZero(n + m);
@@ -408,27 +411,56 @@ class ActiveSetQp {
   }
 
   // ---- the primal-dual point of the working set ---------------------------------------------
-  // z = Linv' (-(g - Q1 c1) + Q1 y), u = R^-1 (y + c1), g = Linv h, c1 = Q1' g, R' y = b_W.
-  void computePoint() noexcept {
-    s_ = h_eff_;
-    L_.matrixL().solveInPlace(s_);  // g = L^-1 h
+  // Solves H_d z + hv = N u, N'z = b_W (H_d = H + delta I) with the factorisation:
+  // z = L^-T (-(g - Q1 c1) + Q1 y), u = R^-1 (y + c1), g = L^-1 hv, c1 = Q1' g, R' y = b_W.
+  // b_W is taken from the bounds (use_bounds) or from r_.
+  void workingSetSolve(const Vector& hv, bool use_bounds, Vector& z_out, Vector& u_out) noexcept {
+    s_ = hv;
+    L_.matrixL().solveInPlace(s_);  // g
     if (q_ > 0) {
       auto Q1 = Q_.leftCols(q_);
       d1_.head(q_).noalias() = Q1.transpose() * s_;  // c1
-      for (int k = 0; k < q_; ++k) r_(k) = rhsOf(active_(k), active_sign_(k));
+      if (use_bounds) {
+        for (int k = 0; k < q_; ++k) r_(k) = rhsOf(active_(k), active_sign_(k));
+      }
       R_.topLeftCorner(q_, q_).transpose().template triangularView<Eigen::Lower>().solveInPlace(
           r_.head(q_));  // y
       tmp2_.head(q_) = d1_.head(q_) + r_.head(q_);
       w_ = -s_;
       w_.noalias() += Q1 * tmp2_.head(q_);
-      u_.head(q_) = tmp2_.head(q_);
-      R_.topLeftCorner(q_, q_).template triangularView<Eigen::Upper>().solveInPlace(u_.head(q_));
+      u_out.head(q_) = tmp2_.head(q_);
+      R_.topLeftCorner(q_, q_).template triangularView<Eigen::Upper>().solveInPlace(u_out.head(q_));
     } else {
       w_ = -s_;
     }
-    z_ = w_;
-    L_.matrixU().solveInPlace(z_);
+    z_out = w_;
+    L_.matrixU().solveInPlace(z_out);
+  }
+
+  // The working-set point, plus one step of iterative refinement when H was regularised (the
+  // solve then amplifies round-off by about 1/delta).
+  void computePoint() noexcept {
+    workingSetSolve(h_eff_, true, z_, u_);
     updateAz();
+    if (delta_ > 0) {
+      // Residuals of H_d z + h_eff = N u and N'z = b_W.
+      res_.noalias() = H_ * z_;
+      res_ += delta_ * z_ + h_eff_;
+      for (int k = 0; k < q_; ++k) {
+        const int c = active_(k);
+        const Scalar y = Scalar(active_sign_(k)) * u_(k);
+        if (c < n_) {
+          res_(c) -= y;
+        } else {
+          res_.noalias() -= y * A_.row(c - n_).transpose();
+        }
+        r_(k) = rhsOf(c, active_sign_(k)) - Scalar(active_sign_(k)) * valueOf(c);
+      }
+      workingSetSolve(res_, false, dz_, du_);
+      z_ += dz_;
+      if (q_ > 0) u_.head(q_) += du_.head(q_);
+      updateAz();
+    }
   }
 
   void updateAz() noexcept {
@@ -883,6 +915,7 @@ class ActiveSetQp {
   RowMatrix A_;  // rows scaled to unit norm (zero rows stay zero)
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
   Vector h_, h_eff_, lb_, ub_, z_, z_prev_, yb_, v_, w_, s_, d1_, r_, u_, tmp_, tmp2_;
+  Vector res_, dz_, du_;  // iterative refinement
   Scalar v_norm2_ = 0;
   IntVector active_;
   SignVector active_sign_;

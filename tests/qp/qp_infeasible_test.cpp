@@ -1,0 +1,111 @@
+// Infeasible problems are reported Infeasible (proven by the dual), never Optimal.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "pnmpc/core/qp/active_set.hpp"
+#include "qp/qp_test_util.hpp"
+
+namespace pnmpc::qp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+TEST(QpInfeasible, ContradictoryRowsAreInfeasible) {
+  // x + y >= 2 and x + y <= 1 (as two rows), and the same through a scaled copy.
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(2, 2);
+  Eigen::VectorXd h = Eigen::VectorXd::Zero(2);
+  Eigen::MatrixXd A(2, 2);
+  A << 1, 1, -3, -3;
+  Eigen::VectorXd lbA(2), ubA(2), lb(2), ub(2);
+  lbA << 2, -3;
+  ubA << kInf, kInf;
+  lb << -kInf, -kInf;
+  ub << kInf, kInf;
+  ActiveSetQp<> s(2, 2);
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
+}
+
+TEST(QpInfeasible, RowOutsideTheBoxIsInfeasible) {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(3, 3);
+  Eigen::VectorXd h = Eigen::VectorXd::Ones(3);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Ones(1, 3);
+  Eigen::VectorXd lbA(1), ubA(1), lb = Eigen::VectorXd::Zero(3), ub = Eigen::VectorXd::Ones(3);
+  lbA << 3.5;
+  ubA << kInf;
+  ActiveSetQp<> s(3, 1);
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
+}
+
+TEST(QpInfeasible, InconsistentEqualitiesAreInfeasible) {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(3, 3);
+  Eigen::VectorXd h = Eigen::VectorXd::Zero(3);
+  Eigen::MatrixXd A(3, 3);
+  A << 1, 0, 1, 0, 1, 1, 1, 1, 2;  // row 3 = row 1 + row 2
+  Eigen::VectorXd b(3), lb = Eigen::VectorXd::Constant(3, -kInf), ub = -lb;
+  b << 1, 1, 3;  // but 1 + 1 != 3
+  ActiveSetQp<> s(3, 3);
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, b, b), QpStatus::Infeasible);
+}
+
+TEST(QpInfeasible, ZeroRowWithPositiveLowerBoundIsInfeasible) {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Identity(2, 2);
+  Eigen::VectorXd h = Eigen::VectorXd::Zero(2);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(1, 2);
+  Eigen::VectorXd lbA(1), ubA(1), lb = Eigen::VectorXd::Constant(2, -kInf), ub = -lb;
+  lbA << 1e-3;
+  ubA << kInf;
+  ActiveSetQp<> s(2, 1);
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
+}
+
+TEST(QpInfeasible, RandomInfeasibleFamiliesAreNeverOptimal) {
+  // Random feasible QPs plus rows that no point of the box can satisfy, or pairs of rows that
+  // contradict each other, hidden among the others.
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> U01(0, 1);
+  int infeasible = 0, total = 0;
+  for (int t = 0; t < 1000; ++t) {
+    const int n = 2 + t % 30, m = t % 40;
+    test::RandomQp q = test::makeRandomQp(rng, n, m, 0.5, true);
+    // Make the box bounded so a row can exceed it.
+    for (int j = 0; j < n; ++j) {
+      if (!std::isfinite(q.lb(j))) q.lb(j) = q.z(j) - 2;
+      if (!std::isfinite(q.ub(j))) q.ub(j) = q.z(j) + 2;
+    }
+    Eigen::RowVectorXd a = Eigen::RowVectorXd::NullaryExpr(n, [&] { return U01(rng) - 0.5; });
+    if (t % 2 == 0) {
+      // a'z >= max over the box + margin.
+      double best = 0;
+      for (int j = 0; j < n; ++j) best += std::max(a(j) * q.lb(j), a(j) * q.ub(j));
+      q.A.conservativeResize(m + 1, Eigen::NoChange);
+      q.lbA.conservativeResize(m + 1);
+      q.ubA.conservativeResize(m + 1);
+      q.A.row(m) = a * (t % 4 == 0 ? 1e-4 : 1.0);
+      q.lbA(m) = (best + 1e-3 * a.norm()) * (t % 4 == 0 ? 1e-4 : 1.0);
+      q.ubA(m) = kInf;
+    } else {
+      // a'z >= c + 1e-3 and 2 a'z <= 2c.
+      const double c = a * q.z;
+      q.A.conservativeResize(m + 2, Eigen::NoChange);
+      q.lbA.conservativeResize(m + 2);
+      q.ubA.conservativeResize(m + 2);
+      q.A.row(m) = a;
+      q.lbA(m) = c + 1e-3 * a.norm();
+      q.ubA(m) = kInf;
+      q.A.row(m + 1) = 2 * a;
+      q.lbA(m + 1) = -kInf;
+      q.ubA(m + 1) = 2 * c;
+    }
+    ActiveSetQp<> s(n, int(q.A.rows()));
+    const QpStatus st = s.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+    ++total;
+    EXPECT_NE(st, QpStatus::Optimal) << "problem " << t;
+    if (st == QpStatus::Infeasible) ++infeasible;
+  }
+  std::printf("random infeasible QPs: %d of %d reported Infeasible\n", infeasible, total);
+  EXPECT_EQ(infeasible, total);
+}
+
+}  // namespace
+}  // namespace pnmpc::qp

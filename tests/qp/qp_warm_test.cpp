@@ -1,0 +1,137 @@
+// Warm start (new matrices, stored working set) and hot start (vectors only) on perturbed
+// sequences and on the condensed-MPC sequence ../shared/qpseq/ts2ms: same solutions as a cold
+// solve, fewer iterations.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <random>
+
+#include "pnmpc/core/qp/active_set.hpp"
+#include "pnmpc/core/qp/qp_sequence.hpp"
+#include "qp/qp_test_util.hpp"
+
+namespace pnmpc::qp {
+namespace {
+
+TEST(QpWarmStart, PerturbedSequencesNeedFewerIterationsWithTheSameSolutions) {
+  std::mt19937 rng(51);
+  std::normal_distribution<double> N01;
+  long cold_iters = 0, hot_iters = 0, warm_iters = 0;
+  for (int seq = 0; seq < 20; ++seq) {
+    const int n = 30, m = 60;
+    test::RandomQp base = test::makeRandomQp(rng, n, m, 0.7);
+    ActiveSetQp<> hot(n, m), warm(n, m);
+    ASSERT_EQ(hot.solve(base.H, base.h, base.A, base.lb, base.ub, base.lbA, base.ubA),
+              QpStatus::Optimal);
+    ASSERT_EQ(warm.solve(base.H, base.h, base.A, base.lb, base.ub, base.lbA, base.ubA),
+              QpStatus::Optimal);
+    test::RandomQp q = base;
+    Eigen::VectorXd zf = base.z;  // a point kept feasible by the translations below
+    for (int step = 0; step < 20; ++step) {
+      // Small drift of the vectors (hot) and of the matrices too (warm). The constraint set
+      // is translated by a small shift (so it stays feasible), h drifts freely.
+      for (int i = 0; i < n; ++i) q.h(i) += 0.02 * N01(rng);
+      const Eigen::VectorXd shift =
+          Eigen::VectorXd::NullaryExpr(n, [&] { return 0.01 * N01(rng); });
+      q.lb += shift;
+      q.ub += shift;
+      const Eigen::VectorXd Ashift = q.A * shift;
+      q.lbA += Ashift;
+      q.ubA += Ashift;
+      zf += shift;
+      // Matrices drift too; the row bounds follow so that the shifted optimum stays feasible.
+      test::RandomQp qm = q;
+      const Eigen::MatrixXd dA =
+          1e-3 * Eigen::MatrixXd::NullaryExpr(m, n, [&] { return N01(rng); });
+      qm.A += dA;
+      const Eigen::VectorXd dAz = dA * zf;
+      qm.lbA += dAz;
+      qm.ubA += dAz;
+      Eigen::MatrixXd E = 1e-3 * Eigen::MatrixXd::NullaryExpr(n, n, [&] { return N01(rng); });
+      qm.H += E * E.transpose();
+
+      ActiveSetQp<> cold(n, m), cold_m(n, m);
+      ASSERT_EQ(cold.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+      ASSERT_EQ(cold_m.solve(qm.H, qm.h, qm.A, qm.lb, qm.ub, qm.lbA, qm.ubA), QpStatus::Optimal);
+      ASSERT_EQ(hot.solveHot(q.h, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+      ASSERT_EQ(warm.solve(qm.H, qm.h, qm.A, qm.lb, qm.ub, qm.lbA, qm.ubA), QpStatus::Optimal);
+      EXPECT_TRUE(hot.info().factorisation_reused);
+      EXPECT_TRUE(warm.info().warm_started);
+      EXPECT_LT((hot.primal() - cold.primal()).lpNorm<Eigen::Infinity>(), 1e-8);
+      EXPECT_LT((warm.primal() - cold_m.primal()).lpNorm<Eigen::Infinity>(), 1e-8);
+      EXPECT_LT(hot.info().maxResidual(), 1e-8);
+      cold_iters += cold.info().iterations;
+      hot_iters += hot.info().iterations;
+      warm_iters += warm.info().iterations;
+    }
+  }
+  std::printf("iterations over 400 QPs: cold %ld, hot %ld, warm %ld\n", cold_iters, hot_iters,
+              warm_iters);
+  EXPECT_LT(hot_iters * 3, cold_iters);
+  EXPECT_LT(warm_iters * 3, cold_iters);
+}
+
+TEST(QpWarmStart, UserWorkingSetWarmStartsASolve) {
+  std::mt19937 rng(52);
+  test::RandomQp q = test::makeRandomQp(rng, 25, 50, 0.8);
+  ActiveSetQp<> a(25, 50), b(25, 50);
+  ASSERT_EQ(a.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+  ASSERT_TRUE(b.setWorkingSet(a.workingSet()));
+  ASSERT_EQ(b.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+  EXPECT_EQ(b.info().iterations, 0);
+  EXPECT_LT((a.primal() - b.primal()).lpNorm<Eigen::Infinity>(), 1e-10);
+  // A wrong working set (everything lower-active) is repaired, not trusted.
+  Eigen::VectorXi all = Eigen::VectorXi::Constant(75, -1);
+  ASSERT_TRUE(b.setWorkingSet(all));
+  ASSERT_EQ(b.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+  EXPECT_LT((a.primal() - b.primal()).lpNorm<Eigen::Infinity>(), 1e-8);
+  b.resetWorkingSet();
+  ASSERT_EQ(b.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+  EXPECT_FALSE(b.info().warm_started);
+  EXPECT_EQ(b.info().iterations, a.info().iterations);
+}
+
+TEST(QpWarmStart, Ts2msSequenceHotAndWarmMatchUrefWithFewerIterations) {
+  const std::string dir = std::string(PNMPC_SHARED_DIR) + "/qpseq/ts2ms";
+  QpSequence seq;
+  std::string error;
+  if (!readQpSequence(dir, seq, &error)) GTEST_SKIP() << "QP sequence not available: " << error;
+  const int n = int(seq.H.rows()), m = int(seq.A.rows());
+  auto hot = std::make_unique<ActiveSetQp<>>(n, m);
+  auto warm = std::make_unique<ActiveSetQp<>>(n, m);
+  auto cold = std::make_unique<ActiveSetQp<>>(n, m);
+  long it_hot = 0, it_warm = 0, it_cold = 0;
+  double worst = 0;
+  for (std::size_t i = 0; i < seq.qps.size(); ++i) {
+    const SequenceQp& q = seq.qps[i];
+    cold->resetWorkingSet();
+    ASSERT_EQ(cold->solve(seq.H, q.g, seq.A, seq.lb, seq.ub, q.lbA, q.ubA), QpStatus::Optimal);
+    ASSERT_EQ(warm->solve(seq.H, q.g, seq.A, seq.lb, seq.ub, q.lbA, q.ubA), QpStatus::Optimal);
+    const QpStatus st = i == 0 ? hot->solve(seq.H, q.g, seq.A, seq.lb, seq.ub, q.lbA, q.ubA)
+                               : hot->solveHot(q.g, seq.lb, seq.ub, q.lbA, q.ubA);
+    ASSERT_EQ(st, QpStatus::Optimal) << "QP " << i;
+    const double scale = std::max(1.0, q.Uref.lpNorm<Eigen::Infinity>());
+    for (const auto* s : {hot.get(), warm.get(), cold.get()}) {
+      const double err = (s->primal() - q.Uref).lpNorm<Eigen::Infinity>() / scale;
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 1e-6) << "QP " << i;
+      EXPECT_NEAR(s->info().objective, q.objref, 1e-6 * std::max(1.0, std::abs(q.objref)));
+    }
+    // Duals against Yref (bounds first, then rows), relative to the largest dual.
+    if (q.Yref.size() == n + m) {
+      const double ys = std::max(1.0, q.Yref.lpNorm<Eigen::Infinity>());
+      EXPECT_LT((hot->dualBounds() - q.Yref.head(n)).lpNorm<Eigen::Infinity>() / ys, 1e-6);
+      EXPECT_LT((hot->dualRows() - q.Yref.tail(m)).lpNorm<Eigen::Infinity>() / ys, 1e-6);
+    }
+    it_hot += hot->info().iterations;
+    it_warm += warm->info().iterations;
+    it_cold += cold->info().iterations;
+  }
+  std::printf("ts2ms: iterations cold %ld, warm %ld, hot %ld; worst error %.2e\n", it_cold, it_warm,
+              it_hot, worst);
+  EXPECT_LT(it_hot * 2, it_cold);
+  EXPECT_LT(it_warm * 2, it_cold);
+}
+
+}  // namespace
+}  // namespace pnmpc::qp
