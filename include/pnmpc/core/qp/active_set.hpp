@@ -122,6 +122,10 @@ class ActiveSetQp {
     active_sign_.setZero(n);
     ws_.setZero(n + m);
     in_set_.setZero(n + m);
+    lo_thr_.setZero(n + m);
+    hi_thr_.setZero(n + m);
+    lo_inv_.setZero(n + m);
+    hi_inv_.setZero(n + m);
   }
 
   const QpSettings& settings() const noexcept { return settings_; }
@@ -151,6 +155,7 @@ class ActiveSetQp {
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
     if (!scaleRows(A)) return finish(QpStatus::InvalidInput, t0);
+    prepareThresholds();
     st = factorise();
     if (st != QpStatus::Optimal) return finish(st, t0);
     has_factor_ = true;
@@ -177,6 +182,7 @@ class ActiveSetQp {
       lbA_(i) *= row_scale_(i);
       ubA_(i) *= row_scale_(i);
     }
+    prepareThresholds();
     info_.warm_started = has_ws_;
     if (!has_ws_) ws_.setZero();
     const bool unchanged = sanitiseWorkingSet();
@@ -235,19 +241,11 @@ class ActiveSetQp {
     ub_ = ub;
     lbA_ = lbA;
     ubA_ = ubA;
-    for (int j = 0; j < n_; ++j) {
-      if (!boundsValid(lb_(j), ub_(j))) return QpStatus::InvalidInput;
-    }
-    for (int i = 0; i < m_; ++i) {
-      if (!boundsValid(lbA_(i), ubA_(i))) return QpStatus::InvalidInput;
-    }
-    return QpStatus::Optimal;
-  }
-
-  static bool boundsValid(Scalar lo, Scalar hi) noexcept {
-    if (std::isnan(lo) || std::isnan(hi)) return false;
-    if (lo == kInf || hi == -kInf) return false;
-    return lo <= hi;
+    // lo <= hi (false for NaN), lo < +inf, hi > -inf; vectorised, no early exit.
+    const bool ok = (lb_.array() <= ub_.array()).all() && (lb_.array() < kInf).all() &&
+                    (ub_.array() > -kInf).all() && (lbA_.array() <= ubA_.array()).all() &&
+                    (lbA_.array() < kInf).all() && (ubA_.array() > -kInf).all();
+    return ok ? QpStatus::Optimal : QpStatus::InvalidInput;
   }
 
   // A_ = D A with D = diag(1 / |a_i|), in one pass over A (zero rows stay zero, their bounds
@@ -265,9 +263,11 @@ class ActiveSetQp {
       if (nrm > max_norm) max_norm = nrm;
     }
     const Scalar zero_tol = Scalar(1e-14) * (max_norm > 1 ? max_norm : Scalar(1));
+    zero_rows_ = 0;
     for (int i = 0; i < m_; ++i) {
       const Scalar nrm = row_scale_(i);
       if (nrm <= zero_tol) {
+        ++zero_rows_;
         row_scale_(i) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
         A_.row(i).setZero();
       } else {
@@ -439,10 +439,12 @@ class ActiveSetQp {
 
   // The working-set point, plus one step of iterative refinement when H was regularised (the
   // solve then amplifies round-off by about 1/delta).
-  void computePoint() noexcept {
+  // with_az = false leaves A z stale (az_stale_) for callers that only need z and u.
+  void computePoint(bool with_az = true) noexcept {
     workingSetSolve(h_eff_, true, z_, u_);
-    updateAz();
+    az_stale_ = true;
     if (delta_ > 0) {
+      updateAz();
       // Residuals of H_d z + h_eff = N u and N'z = b_W.
       res_.noalias() = H_ * z_;
       res_ += delta_ * z_ + h_eff_;
@@ -459,12 +461,17 @@ class ActiveSetQp {
       workingSetSolve(res_, false, dz_, du_);
       z_ += dz_;
       if (q_ > 0) u_.head(q_) += du_.head(q_);
-      updateAz();
+      az_stale_ = true;
     }
+    if (with_az) updateAz();
   }
 
   void updateAz() noexcept {
     if (m_ > 0) Az_.noalias() = A_ * z_;
+    az_stale_ = false;
+  }
+  void ensureAz() noexcept {
+    if (az_stale_) updateAz();
   }
 
   // ---- working set bookkeeping ----------------------------------------------------------------
@@ -548,10 +555,13 @@ class ActiveSetQp {
           worst = k;
         }
       }
-      if (worst < 0) return;
+      if (worst < 0) {
+        ensureAz();
+        return;
+      }
       dropEntry(worst);
       ++info_.iterations;
-      computePoint();
+      computePoint(/*with_az=*/false);
     }
   }
 
@@ -567,21 +577,18 @@ class ActiveSetQp {
 
   // Most violated inactive constraint (relative violation); returns false if none.
   bool mostViolated(int* c_out, int* sign_out, Scalar* viol_out) const noexcept {
-    const Scalar tol = Scalar(settings_.feasibility_tol);
     Scalar best = 0;
     int best_c = -1, best_sign = 0;
-    auto consider = [&](int c, Scalar val) {
-      const Scalar lo = lowerOf(c), hi = upperOf(c);
-      const Scalar vlo = lo - val, vhi = val - hi;
-      if (vlo > tol * tolScale(lo)) {
-        const Scalar rel = vlo / tolScale(lo);
+    auto consider = [&](int c, Scalar val, Scalar lo, Scalar hi) {
+      if (val < lo_thr_(c)) {
+        const Scalar rel = (lo - val) * lo_inv_(c);
         if (rel > best) {
           best = rel;
           best_c = c;
           best_sign = 1;
         }
-      } else if (vhi > tol * tolScale(hi)) {
-        const Scalar rel = vhi / tolScale(hi);
+      } else if (val > hi_thr_(c)) {
+        const Scalar rel = (val - hi) * hi_inv_(c);
         if (rel > best) {
           best = rel;
           best_c = c;
@@ -590,26 +597,33 @@ class ActiveSetQp {
       }
     };
     for (int j = 0; j < n_; ++j) {
-      const int code = ws_(j);
-      if (code == kLower || code == kUpper || in_set_(j) != 0) continue;
-      consider(j, z_(j));
+      if (in_set_(j) == 0) consider(j, z_(j), lb_(j), ub_(j));
     }
-    for (int i = 0; i < m_; ++i) {
-      const int c = n_ + i;
-      const int code = ws_(c);
-      if (code == kLower || code == kUpper || in_set_(c) != 0) continue;
-      if (row_scale_(i) == 0) {
-        // a zero row: 0 must lie in [lbA, ubA] (already scaled: unscaled values kept).
-        consider(c, Scalar(0));
-        continue;
-      }
-      consider(c, Az_(i));
+    for (int i = 0; i < m_; ++i) {  // zero rows have Az = 0 against their unscaled bounds
+      if (in_set_(n_ + i) == 0) consider(n_ + i, Az_(i), lbA_(i), ubA_(i));
     }
     if (best_c < 0) return false;
     *c_out = best_c;
     *sign_out = best_sign;
     *viol_out = rhsOf(best_c, best_sign) - best_sign * valueOf(best_c);
     return true;
+  }
+
+  // Violation thresholds lo - tol max(1, |lo|), hi + tol max(1, |hi|) and the inverse scales
+  // 1 / max(1, |bound|) (0 for infinite bounds), per bound then row.
+  void prepareThresholds() noexcept {
+    const Scalar tol = Scalar(settings_.feasibility_tol);
+    // Infinite bounds give infinite thresholds and a zero inverse scale (1 / inf).
+    lo_inv_.head(n_) = lb_.array().abs().max(Scalar(1)).inverse();
+    hi_inv_.head(n_) = ub_.array().abs().max(Scalar(1)).inverse();
+    lo_thr_.head(n_) = lb_.array() - tol * lb_.array().abs().max(Scalar(1));
+    hi_thr_.head(n_) = ub_.array() + tol * ub_.array().abs().max(Scalar(1));
+    if (m_ > 0) {
+      lo_inv_.tail(m_) = lbA_.array().abs().max(Scalar(1)).inverse();
+      hi_inv_.tail(m_) = ubA_.array().abs().max(Scalar(1)).inverse();
+      lo_thr_.tail(m_) = lbA_.array() - tol * lbA_.array().abs().max(Scalar(1));
+      hi_thr_.tail(m_) = ubA_.array() + tol * ubA_.array().abs().max(Scalar(1));
+    }
   }
 
   // Checks the infeasibility certificate n_p = N r (r_k <= 0 on inequalities), b_p > r'b_W:
@@ -647,6 +661,7 @@ class ActiveSetQp {
     for (;;) {
       int p = -1, sign = 0;
       Scalar viol = 0;
+      ensureAz();
       if (!mostViolated(&p, &sign, &viol)) return QpStatus::Optimal;
       if (isZeroRow(p)) return QpStatus::Infeasible;
       Scalar up = 0;  // multiplier of the entering constraint
@@ -709,8 +724,8 @@ class ActiveSetQp {
           break;
         }
         dropEntry(kb);
-        updateAz();
-        viol = rhsOf(p, sign) - Scalar(sign) * valueOf(p);
+        az_stale_ = true;  // only p's value is needed until p enters
+        viol = rhsOf(p, sign) - Scalar(sign) * rowDot(p, z_);
         if (!(viol > 0)) {  // satisfied by the partial step (round-off): add it if possible
           if (up > 0) {
             transformNormal(p, sign);
@@ -747,7 +762,7 @@ class ActiveSetQp {
   // One full solve from ws_ (rebuilt unless reuse_factor), with proximal rounds for PSD H.
   QpStatus run(bool reuse_factor) noexcept {
     // Zero rows are checked directly: 0 in [lbA, ubA] or a one-line certificate.
-    for (int i = 0; i < m_; ++i) {
+    for (int i = 0; i < m_ && zero_rows_ > 0; ++i) {
       if (row_scale_(i) != 0) continue;
       const Scalar tol = Scalar(settings_.feasibility_tol);
       if (lbA_(i) > tol * tolScale(lbA_(i)) || ubA_(i) < -tol * tolScale(ubA_(i))) {
@@ -756,8 +771,10 @@ class ActiveSetQp {
       }
     }
     info_.factorisation_reused = reuse_factor;
-    if (!reuse_factor) rebuild();
-    syncWorkingSetCodes();
+    if (!reuse_factor) {
+      rebuild();
+      syncWorkingSetCodes();
+    }
     refreshInSet();
     h_eff_ = h_;
     if (delta_ > 0) {
@@ -822,6 +839,7 @@ class ActiveSetQp {
   }
 
   QpStatus finish(QpStatus st, Clock::time_point t0) noexcept {
+    if (has_factor_) ensureAz();
     info_.status = st;
     if (st == QpStatus::InvalidInput) {
       info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
@@ -879,15 +897,15 @@ class ActiveSetQp {
     tmp2_ -= yb_;
     tmp2_ -= tmp_;
     Scalar primal = 0;
-    for (int j = 0; j < n_; ++j) {
-      primal = std::max(primal, (lb_(j) - z_(j)) / tolScale(lb_(j)));
-      primal = std::max(primal, (z_(j) - ub_(j)) / tolScale(ub_(j)));
-    }
-    for (int i = 0; i < m_; ++i) {
-      const Scalar val = row_scale_(i) == 0 ? Scalar(0) : Az_(i);
-      primal = std::max(primal, (lbA_(i) - val) / tolScale(lbA_(i)));
-      primal = std::max(primal, (val - ubA_(i)) / tolScale(ubA_(i)));
-      yc_(i) *= row_scale_(i);  // unscale: A' yc = A_s' yc_s
+    auto violation = [&](int c, Scalar val, Scalar lo, Scalar hi) {
+      if (val < lo) primal = std::max(primal, (lo - val) * lo_inv_(c));
+      if (val > hi) primal = std::max(primal, (val - hi) * hi_inv_(c));
+    };
+    for (int j = 0; j < n_; ++j) violation(j, z_(j), lb_(j), ub_(j));
+    for (int i = 0; i < m_; ++i) violation(n_ + i, Az_(i), lbA_(i), ubA_(i));
+    for (int k = 0; k < q_; ++k) {  // unscale: A' yc = A_s' yc_s
+      const int c = active_(k);
+      if (c >= n_) yc_(c - n_) *= row_scale_(c - n_);
     }
     info_.stationarity = double(tmp2_.template lpNorm<Eigen::Infinity>() / ref);
     info_.primal_feasibility = double(primal);
@@ -905,7 +923,9 @@ class ActiveSetQp {
   bool has_ws_ = false;      // ws_ holds a working set to warm start from
   bool qr_valid_ = false;    // Q_, R_, active_ factorise the working set in ws_
   int q_ = 0;
-  int skipped_ = 0;  // constraints marked kSkipped in in_set_
+  int skipped_ = 0;       // constraints marked kSkipped in in_set_
+  bool az_stale_ = true;  // Az_ does not belong to z_
+  int zero_rows_ = 0;
   Scalar delta_ = 0;
   Clock::time_point start_{};
   QpInfo info_;
@@ -914,6 +934,7 @@ class ActiveSetQp {
   Eigen::LLT<SquareMatrix, Eigen::Lower> L_;
   RowMatrix A_;  // rows scaled to unit norm (zero rows stay zero)
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
+  ConstraintVector lo_thr_, hi_thr_, lo_inv_, hi_inv_;  // see prepareThresholds()
   Vector h_, h_eff_, lb_, ub_, z_, z_prev_, yb_, v_, w_, s_, d1_, r_, u_, tmp_, tmp2_;
   Vector res_, dz_, du_;  // iterative refinement
   Scalar v_norm2_ = 0;
