@@ -387,7 +387,7 @@ class ActiveSetQp {
     for (int j = k; j + 1 < q_; ++j) {
       // M = [c s; -s c] zeroes R(j+1, j); R <- M R, Q1 <- Q1 M'.
       const Scalar a0 = R_(j, j), b0 = R_(j + 1, j);
-      const Scalar rr = std::hypot(a0, b0);
+      const Scalar rr = std::sqrt(a0 * a0 + b0 * b0);  // R entries are O(1): no overflow
       const Scalar cs = rr > 0 ? a0 / rr : Scalar(1), sn = rr > 0 ? b0 / rr : Scalar(0);
       R_(j, j) = rr;
       R_(j + 1, j) = 0;
@@ -545,22 +545,21 @@ class ActiveSetQp {
   // Drop inequalities with negative multipliers (most negative first) until the working-set
   // point is dual feasible: the start point of the dual method.
   void dropNegativeMultipliers() noexcept {
+    // All negative multipliers are dropped together (from the back, so indices stay valid),
+    // then the point is recomputed; repeated until none is left. Each round costs O(n^2).
     for (;;) {
-      int worst = -1;
-      Scalar most = 0;
-      for (int k = 0; k < q_; ++k) {
-        if (isEqualityEntry(k)) continue;
-        if (u_(k) < most) {
-          most = u_(k);
-          worst = k;
+      int dropped = 0;
+      for (int k = q_ - 1; k >= 0; --k) {
+        if (u_(k) < 0 && !isEqualityEntry(k)) {
+          dropEntry(k);
+          ++dropped;
         }
       }
-      if (worst < 0) {
+      if (dropped == 0) {
         ensureAz();
         return;
       }
-      dropEntry(worst);
-      ++info_.iterations;
+      info_.iterations += dropped;
       computePoint(/*with_az=*/false);
     }
   }
