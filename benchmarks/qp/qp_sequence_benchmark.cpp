@@ -2,9 +2,11 @@
 // closed-loop order, each solution checked against Uref (1e-6). Two modes:
 //   Hot:  vectors only change, factorisation reused (solveHot);
 //   Rti:  H and A re-passed and re-factorised every QP, working set warm-started (solve).
-// Each benchmark iteration solves the whole sequence; every QP is timed with steady_clock and
-// the counters report per-QP median, p99, max (µs) and iteration statistics.
+// Each benchmark iteration solves the whole sequence; every QP is timed with steady_clock (wall)
+// and with the thread CPU clock, and the counters report per-QP median, p99, max (µs) of both and
+// iteration statistics (median, p99, max).
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -33,6 +35,14 @@ const QpSequence* sequence() {
   return loaded ? &seq : nullptr;
 }
 
+// CPU time of this thread: unlike the wall clock it does not count time the scheduler gave to
+// other processes (the benchmark machine is shared).
+double threadCpuUs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e6 + double(ts.tv_nsec) * 1e-3;
+}
+
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   const std::size_t k = std::min(v.size() - 1, std::size_t(p * double(v.size() - 1) + 0.5));
@@ -57,15 +67,17 @@ void runSequence(benchmark::State& state, bool hot) {
     lbA[i] = seq->qps[i].lbA;
     ubA[i] = seq->qps[i].ubA;
   }
-  std::vector<double> times;
+  std::vector<double> times, cpu_times;
   std::vector<int> iters;
   times.reserve(nqp * 64);
+  cpu_times.reserve(nqp * 64);
   iters.reserve(nqp * 64);
   double worst_err = 0;
   int failures = 0;
   for (auto _ : state) {
     solver->resetWorkingSet();
     for (std::size_t i = 0; i < nqp; ++i) {
+      const double c0 = threadCpuUs();
       const auto t0 = std::chrono::steady_clock::now();
       pnmpc::qp::QpStatus st;
       if (hot && i > 0) {
@@ -74,6 +86,7 @@ void runSequence(benchmark::State& state, bool hot) {
         st = solver->solve(H, g[i], A, lb, ub, lbA[i], ubA[i]);
       }
       const auto t1 = std::chrono::steady_clock::now();
+      cpu_times.push_back(threadCpuUs() - c0);
       benchmark::DoNotOptimize(solver->primal().data());
       times.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
       iters.push_back(solver->info().iterations);
@@ -94,6 +107,9 @@ void runSequence(benchmark::State& state, bool hot) {
   state.counters["median_us"] = percentile(times, 0.5);
   state.counters["p99_us"] = percentile(times, 0.99);
   state.counters["max_us"] = *std::max_element(times.begin(), times.end());
+  state.counters["cpu_median_us"] = percentile(cpu_times, 0.5);
+  state.counters["cpu_p99_us"] = percentile(cpu_times, 0.99);
+  state.counters["cpu_max_us"] = *std::max_element(cpu_times.begin(), cpu_times.end());
   state.counters["iter_median"] = percentile(it_d, 0.5);
   state.counters["iter_p99"] = percentile(it_d, 0.99);
   state.counters["iter_max"] = *std::max_element(it_d.begin(), it_d.end());
