@@ -115,3 +115,27 @@ TEST(QpLimits, SemidefiniteHessianUsesProximalIterations) {
 
 }  // namespace
 }  // namespace pnmpc::qp
+
+namespace pnmpc::qp {
+namespace {
+
+TEST(QpSizes, FixedSizeWithoutRowsSolvesABoxQp) {
+  // min 1/2 |z|^2 - (2, -2, 0.5, 0)'z in the box [-1, 1]^4 -> (1, -1, 0.5, 0).
+  ActiveSetQp<4, 0> s;
+  const Eigen::Matrix<double, 4, 4> H = Eigen::Matrix<double, 4, 4>::Identity();
+  Eigen::Matrix<double, 4, 1> h(-2, 2, -0.5, 0), lb = -Eigen::Matrix<double, 4, 1>::Ones(),
+                                                 ub = Eigen::Matrix<double, 4, 1>::Ones(),
+                                                 expected(1, -1, 0.5, 0);
+  const Eigen::Matrix<double, 0, 4> A;
+  const Eigen::Matrix<double, 0, 1> none;
+  ASSERT_EQ(s.solve(H, h, A, lb, ub, none, none), QpStatus::Optimal);
+  EXPECT_LT((s.primal() - expected).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_EQ(s.info().working_set_size, 2);
+  EXPECT_EQ(s.workingSet()(0), 1);
+  EXPECT_EQ(s.workingSet()(1), -1);
+  EXPECT_NEAR(s.dualBounds()(0), -1.0, 1e-12);  // upper bound active: y < 0
+  EXPECT_NEAR(s.dualBounds()(1), 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace pnmpc::qp

@@ -48,13 +48,15 @@
 namespace pnmpc::qp {
 namespace detail {
 
-// Fixed storage when the matrix fits Eigen's static-allocation limit, dynamic otherwise.
+// Fixed storage when the matrix fits Eigen's static-allocation limit, dynamic otherwise (and for
+// zero-sized fixed matrices, whose row blocks Eigen rejects).
 template <typename Scalar, int Rows, int Cols, int Options>
 struct MatrixStorage {
-  static constexpr bool kFixed =
-      Rows != Eigen::Dynamic && Cols != Eigen::Dynamic &&
-      static_cast<long>(Rows) * static_cast<long>(Cols) * static_cast<long>(sizeof(Scalar)) <=
-          static_cast<long>(EIGEN_STACK_ALLOCATION_LIMIT);
+  static constexpr bool kFixed = Rows != Eigen::Dynamic && Cols != Eigen::Dynamic && Rows > 0 &&
+                                 Cols > 0 &&
+                                 static_cast<long>(Rows) * static_cast<long>(Cols) *
+                                         static_cast<long>(sizeof(Scalar)) <=
+                                     static_cast<long>(EIGEN_STACK_ALLOCATION_LIMIT);
   static constexpr int kOptions = (Cols == 1 && Rows != 1) ? Eigen::ColMajor : Options;
   using type = std::conditional_t<kFixed, Eigen::Matrix<Scalar, Rows, Cols, kOptions>,
                                   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, kOptions>>;
@@ -252,32 +254,36 @@ class ActiveSetQp {
   // unscaled). Returns false when A has a non-finite entry.
   template <typename DA>
   bool scaleRows(const Eigen::MatrixBase<DA>& A) noexcept {
-    Scalar max_norm = 0;
-    for (int i = 0; i < m_; ++i) {
-      Scalar nrm = A.row(i).norm();
-      if (!std::isfinite(nrm)) {
-        if (!((A.row(i).array() * Scalar(0)).sum() == Scalar(0))) return false;
-        nrm = A.row(i).stableNorm();
-      }
-      row_scale_(i) = nrm;
-      if (nrm > max_norm) max_norm = nrm;
-    }
-    const Scalar zero_tol = Scalar(1e-14) * (max_norm > 1 ? max_norm : Scalar(1));
     zero_rows_ = 0;
-    for (int i = 0; i < m_; ++i) {
-      const Scalar nrm = row_scale_(i);
-      if (nrm <= zero_tol) {
-        ++zero_rows_;
-        row_scale_(i) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
-        A_.row(i).setZero();
-      } else {
-        row_scale_(i) = Scalar(1) / nrm;
-        A_.row(i) = row_scale_(i) * A.row(i);
-        lbA_(i) *= row_scale_(i);
-        ubA_(i) *= row_scale_(i);
+    if constexpr (DA::RowsAtCompileTime == 0) {
+      return true;  // no rows (Eigen rejects row blocks of zero-row fixed matrices)
+    } else {
+      Scalar max_norm = 0;
+      for (int i = 0; i < m_; ++i) {
+        Scalar nrm = A.row(i).norm();
+        if (!std::isfinite(nrm)) {
+          if (!((A.row(i).array() * Scalar(0)).sum() == Scalar(0))) return false;
+          nrm = A.row(i).stableNorm();
+        }
+        row_scale_(i) = nrm;
+        if (nrm > max_norm) max_norm = nrm;
       }
+      const Scalar zero_tol = Scalar(1e-14) * (max_norm > 1 ? max_norm : Scalar(1));
+      for (int i = 0; i < m_; ++i) {
+        const Scalar nrm = row_scale_(i);
+        if (nrm <= zero_tol) {
+          ++zero_rows_;
+          row_scale_(i) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
+          A_.row(i).setZero();
+        } else {
+          row_scale_(i) = Scalar(1) / nrm;
+          A_.row(i) = row_scale_(i) * A.row(i);
+          lbA_(i) *= row_scale_(i);
+          ubA_(i) *= row_scale_(i);
+        }
+      }
+      return true;
     }
-    return true;
   }
 
   // ---- factorisation of H -------------------------------------------------------------------
