@@ -80,6 +80,7 @@ class ActiveSetQp {
   using WorkingSet = Eigen::Matrix<int, kNumConstraints, 1>;
   using SquareMatrix = typename detail::MatrixStorage<Scalar, NV, NV, Eigen::ColMajor>::type;
   using RowMatrix = typename detail::MatrixStorage<Scalar, NC, NV, Eigen::RowMajor>::type;
+  using CacheMatrix = typename detail::MatrixStorage<Scalar, NV, NC, Eigen::ColMajor>::type;
 
   /// Working-set codes, per bound then per row.
   static constexpr int kLower = -1, kInactive = 0, kUpper = 1, kEquality = 2;
@@ -98,6 +99,8 @@ class ActiveSetQp {
     R_.setZero(n, n);
     A_.setZero(m, n);
     row_scale_.setZero(m);
+    row_cache_.setZero(n, m);
+    row_cached_.setZero(m);
     h_.setZero(n);
     h_eff_.setZero(n);
     lb_.setZero(n);
@@ -309,6 +312,7 @@ class ActiveSetQp {
     }
     info_.regularisation = double(delta_);
     qr_valid_ = false;
+    row_cached_.setZero();
     return QpStatus::Optimal;
   }
 
@@ -327,7 +331,8 @@ class ActiveSetQp {
     return a > 1 ? a : Scalar(1);
   }
 
-  // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j.
+  // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j. L^-1 a_i of a row is
+  // cached until the next factorisation: in hot-started sequences the same rows re-enter.
   void transformNormal(int c, int sign) noexcept {
     if (c < n_) {
       const int k = n_ - c;
@@ -336,11 +341,18 @@ class ActiveSetQp {
       v_(c) = Scalar(sign);
       L_.matrixLLT().bottomRightCorner(k, k).template triangularView<Eigen::Lower>().solveInPlace(
           v_.tail(k));
-    } else {
-      v_ = A_.row(c - n_).transpose();
-      if (sign < 0) v_ = -v_;
-      L_.matrixL().solveInPlace(v_);
+      return;
     }
+    const int i = c - n_;
+    if (!row_cached_(i)) {
+      v_ = A_.row(i).transpose();
+      L_.matrixL().solveInPlace(v_);
+      row_cache_.col(i) = v_;
+      row_cached_(i) = 1;
+    } else {
+      v_ = row_cache_.col(i);
+    }
+    if (sign < 0) v_ = -v_;
   }
 
   // From v_: d1_ = Q1'v, w_ = v - Q1 d1 (re-orthogonalised once when much was removed).
@@ -937,7 +949,9 @@ class ActiveSetQp {
 
   SquareMatrix H_, Q_, R_;
   Eigen::LLT<SquareMatrix, Eigen::Lower> L_;
-  RowMatrix A_;  // rows scaled to unit norm (zero rows stay zero)
+  RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
+  CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
+  Eigen::Matrix<int, NC, 1> row_cached_;
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
   ConstraintVector lo_thr_, hi_thr_, lo_inv_, hi_inv_;  // see prepareThresholds()
   Vector h_, h_eff_, lb_, ub_, z_, z_prev_, yb_, v_, w_, s_, d1_, r_, u_, tmp_, tmp2_;
