@@ -246,10 +246,10 @@ class ActiveSetQp {
     ub_ = ub;
     lbA_ = lbA;
     ubA_ = ubA;
-    // lo <= hi (false for NaN), lo < +inf, hi > -inf; vectorised, no early exit.
-    const bool ok = (lb_.array() <= ub_.array()).all() && (lb_.array() < kInf).all() &&
-                    (ub_.array() > -kInf).all() && (lbA_.array() <= ubA_.array()).all() &&
-                    (lbA_.array() < kInf).all() && (ubA_.array() > -kInf).all();
+    // lo <= hi (false for NaN), lo < +inf, hi > -inf.
+    const bool ok =
+        (lb_.array() <= ub_.array() && lb_.array() < kInf && ub_.array() > -kInf).all() &&
+        (lbA_.array() <= ubA_.array() && lbA_.array() < kInf && ubA_.array() > -kInf).all();
     return ok ? QpStatus::Optimal : QpStatus::InvalidInput;
   }
 
@@ -497,25 +497,23 @@ class ActiveSetQp {
   // factorised set equals ws_ (the hot-start QR can be reused).
   bool sanitiseWorkingSet() noexcept {
     bool unchanged = true;
-    for (int c = 0; c < n_ + m_; ++c) {
-      const Scalar lo = lowerOf(c), hi = upperOf(c);
+    auto fix = [&](int c, Scalar lo, Scalar hi, bool zero_row) {
       int code = ws_(c);
-      if (isZeroRow(c)) {
+      if (zero_row) {
         code = kInactive;
       } else if (lo == hi) {
         code = kEquality;
-      } else if (code == kEquality) {
-        code = kInactive;
-      } else if (code == kLower && lo == -kInf) {
-        code = kInactive;
-      } else if (code == kUpper && hi == kInf) {
+      } else if (code == kEquality || (code == kLower && lo == -kInf) ||
+                 (code == kUpper && hi == kInf)) {
         code = kInactive;
       }
       if (code != ws_(c)) {
         unchanged = false;
         ws_(c) = code;
       }
-    }
+    };
+    for (int j = 0; j < n_; ++j) fix(j, lb_(j), ub_(j), false);
+    for (int i = 0; i < m_; ++i) fix(n_ + i, lbA_(i), ubA_(i), row_scale_(i) == 0);
     return unchanged;
   }
 
