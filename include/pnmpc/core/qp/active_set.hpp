@@ -934,7 +934,7 @@ class ActiveSetQp {
   int n_, m_;
   QpSettings settings_;
   bool sizes_ok_ = true;
-  bool has_factor_ = false;  // L_, Linv_, A_ and row_scale_ belong to the last solve()
+  bool has_factor_ = false;  // L_, A_, row_scale_ and row_cache_ belong to the last solve()
   bool has_ws_ = false;      // ws_ holds a working set to warm start from
   bool qr_valid_ = false;    // Q_, R_, active_ factorise the working set in ws_
   int q_ = 0;
