@@ -48,13 +48,15 @@
 namespace pnmpc::qp {
 namespace detail {
 
-// Fixed storage when the matrix fits Eigen's static-allocation limit, dynamic otherwise.
+// Fixed storage when the matrix fits Eigen's static-allocation limit, dynamic otherwise (and for
+// zero-sized fixed matrices, whose row blocks Eigen rejects).
 template <typename Scalar, int Rows, int Cols, int Options>
 struct MatrixStorage {
-  static constexpr bool kFixed =
-      Rows != Eigen::Dynamic && Cols != Eigen::Dynamic &&
-      static_cast<long>(Rows) * static_cast<long>(Cols) * static_cast<long>(sizeof(Scalar)) <=
-          static_cast<long>(EIGEN_STACK_ALLOCATION_LIMIT);
+  static constexpr bool kFixed = Rows != Eigen::Dynamic && Cols != Eigen::Dynamic && Rows > 0 &&
+                                 Cols > 0 &&
+                                 static_cast<long>(Rows) * static_cast<long>(Cols) *
+                                         static_cast<long>(sizeof(Scalar)) <=
+                                     static_cast<long>(EIGEN_STACK_ALLOCATION_LIMIT);
   static constexpr int kOptions = (Cols == 1 && Rows != 1) ? Eigen::ColMajor : Options;
   using type = std::conditional_t<kFixed, Eigen::Matrix<Scalar, Rows, Cols, kOptions>,
                                   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, kOptions>>;
@@ -78,6 +80,7 @@ class ActiveSetQp {
   using WorkingSet = Eigen::Matrix<int, kNumConstraints, 1>;
   using SquareMatrix = typename detail::MatrixStorage<Scalar, NV, NV, Eigen::ColMajor>::type;
   using RowMatrix = typename detail::MatrixStorage<Scalar, NC, NV, Eigen::RowMajor>::type;
+  using CacheMatrix = typename detail::MatrixStorage<Scalar, NV, NC, Eigen::ColMajor>::type;
 
   /// Working-set codes, per bound then per row.
   static constexpr int kLower = -1, kInactive = 0, kUpper = 1, kEquality = 2;
@@ -96,6 +99,8 @@ class ActiveSetQp {
     R_.setZero(n, n);
     A_.setZero(m, n);
     row_scale_.setZero(m);
+    row_cache_.setZero(n, m);
+    row_cached_.setZero(m);
     h_.setZero(n);
     h_eff_.setZero(n);
     lb_.setZero(n);
@@ -115,10 +120,17 @@ class ActiveSetQp {
     u_.setZero(n);
     tmp_.setZero(n);
     tmp2_.setZero(n);
+    res_.setZero(n);
+    dz_.setZero(n);
+    du_.setZero(n);
     active_.setZero(n);
     active_sign_.setZero(n);
     ws_.setZero(n + m);
     in_set_.setZero(n + m);
+    lo_thr_.setZero(n + m);
+    hi_thr_.setZero(n + m);
+    lo_inv_.setZero(n + m);
+    hi_inv_.setZero(n + m);
   }
 
   const QpSettings& settings() const noexcept { return settings_; }
@@ -148,6 +160,7 @@ class ActiveSetQp {
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
     if (!scaleRows(A)) return finish(QpStatus::InvalidInput, t0);
+    prepareThresholds();
     st = factorise();
     if (st != QpStatus::Optimal) return finish(st, t0);
     has_factor_ = true;
@@ -174,6 +187,7 @@ class ActiveSetQp {
       lbA_(i) *= row_scale_(i);
       ubA_(i) *= row_scale_(i);
     }
+    prepareThresholds();
     info_.warm_started = has_ws_;
     if (!has_ws_) ws_.setZero();
     const bool unchanged = sanitiseWorkingSet();
@@ -232,49 +246,47 @@ class ActiveSetQp {
     ub_ = ub;
     lbA_ = lbA;
     ubA_ = ubA;
-    for (int j = 0; j < n_; ++j) {
-      if (!boundsValid(lb_(j), ub_(j))) return QpStatus::InvalidInput;
-    }
-    for (int i = 0; i < m_; ++i) {
-      if (!boundsValid(lbA_(i), ubA_(i))) return QpStatus::InvalidInput;
-    }
-    return QpStatus::Optimal;
-  }
-
-  static bool boundsValid(Scalar lo, Scalar hi) noexcept {
-    if (std::isnan(lo) || std::isnan(hi)) return false;
-    if (lo == kInf || hi == -kInf) return false;
-    return lo <= hi;
+    // lo <= hi (false for NaN), lo < +inf, hi > -inf.
+    const bool ok =
+        (lb_.array() <= ub_.array() && lb_.array() < kInf && ub_.array() > -kInf).all() &&
+        (lbA_.array() <= ubA_.array() && lbA_.array() < kInf && ubA_.array() > -kInf).all();
+    return ok ? QpStatus::Optimal : QpStatus::InvalidInput;
   }
 
   // A_ = D A with D = diag(1 / |a_i|), in one pass over A (zero rows stay zero, their bounds
   // unscaled). Returns false when A has a non-finite entry.
   template <typename DA>
   bool scaleRows(const Eigen::MatrixBase<DA>& A) noexcept {
-    Scalar max_norm = 0;
-    for (int i = 0; i < m_; ++i) {
-      Scalar nrm = A.row(i).norm();
-      if (!std::isfinite(nrm)) {
-        if (!((A.row(i).array() * Scalar(0)).sum() == Scalar(0))) return false;
-        nrm = A.row(i).stableNorm();
+    zero_rows_ = 0;
+    if constexpr (DA::RowsAtCompileTime == 0) {
+      return true;  // no rows (Eigen rejects row blocks of zero-row fixed matrices)
+    } else {
+      Scalar max_norm = 0;
+      for (int i = 0; i < m_; ++i) {
+        Scalar nrm = A.row(i).norm();
+        if (!std::isfinite(nrm)) {
+          if (!((A.row(i).array() * Scalar(0)).sum() == Scalar(0))) return false;
+          nrm = A.row(i).stableNorm();
+        }
+        row_scale_(i) = nrm;
+        if (nrm > max_norm) max_norm = nrm;
       }
-      row_scale_(i) = nrm;
-      if (nrm > max_norm) max_norm = nrm;
-    }
-    const Scalar zero_tol = Scalar(1e-14) * (max_norm > 1 ? max_norm : Scalar(1));
-    for (int i = 0; i < m_; ++i) {
-      const Scalar nrm = row_scale_(i);
-      if (nrm <= zero_tol) {
-        row_scale_(i) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
-        A_.row(i).setZero();
-      } else {
-        row_scale_(i) = Scalar(1) / nrm;
-        A_.row(i) = row_scale_(i) * A.row(i);
-        lbA_(i) *= row_scale_(i);
-        ubA_(i) *= row_scale_(i);
+      const Scalar zero_tol = Scalar(1e-14) * (max_norm > 1 ? max_norm : Scalar(1));
+      for (int i = 0; i < m_; ++i) {
+        const Scalar nrm = row_scale_(i);
+        if (nrm <= zero_tol) {
+          ++zero_rows_;
+          row_scale_(i) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
+          A_.row(i).setZero();
+        } else {
+          row_scale_(i) = Scalar(1) / nrm;
+          A_.row(i) = row_scale_(i) * A.row(i);
+          lbA_(i) *= row_scale_(i);
+          ubA_(i) *= row_scale_(i);
+        }
       }
+      return true;
     }
-    return true;
   }
 
   // ---- factorisation of H -------------------------------------------------------------------
@@ -300,6 +312,7 @@ class ActiveSetQp {
     }
     info_.regularisation = double(delta_);
     qr_valid_ = false;
+    row_cached_.setZero();
     return QpStatus::Optimal;
   }
 
@@ -318,7 +331,8 @@ class ActiveSetQp {
     return a > 1 ? a : Scalar(1);
   }
 
-  // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j.
+  // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j. L^-1 a_i of a row is
+  // cached until the next factorisation: in hot-started sequences the same rows re-enter.
   void transformNormal(int c, int sign) noexcept {
     if (c < n_) {
       const int k = n_ - c;
@@ -327,11 +341,18 @@ class ActiveSetQp {
       v_(c) = Scalar(sign);
       L_.matrixLLT().bottomRightCorner(k, k).template triangularView<Eigen::Lower>().solveInPlace(
           v_.tail(k));
-    } else {
-      v_ = A_.row(c - n_).transpose();
-      if (sign < 0) v_ = -v_;
-      L_.matrixL().solveInPlace(v_);
+      return;
     }
+    const int i = c - n_;
+    if (!row_cached_(i)) {
+      v_ = A_.row(i).transpose();
+      L_.matrixL().solveInPlace(v_);
+      row_cache_.col(i) = v_;
+      row_cached_(i) = 1;
+    } else {
+      v_ = row_cache_.col(i);
+    }
+    if (sign < 0) v_ = -v_;
   }
 
   // From v_: d1_ = Q1'v, w_ = v - Q1 d1 (re-orthogonalised once when much was removed).
@@ -384,7 +405,7 @@ class ActiveSetQp {
     for (int j = k; j + 1 < q_; ++j) {
       // M = [c s; -s c] zeroes R(j+1, j); R <- M R, Q1 <- Q1 M'.
       const Scalar a0 = R_(j, j), b0 = R_(j + 1, j);
-      const Scalar rr = std::hypot(a0, b0);
+      const Scalar rr = std::sqrt(a0 * a0 + b0 * b0);  // R entries are O(1): no overflow
       const Scalar cs = rr > 0 ? a0 / rr : Scalar(1), sn = rr > 0 ? b0 / rr : Scalar(0);
       R_(j, j) = rr;
       R_(j + 1, j) = 0;
@@ -408,31 +429,67 @@ class ActiveSetQp {
   }
 
   // ---- the primal-dual point of the working set ---------------------------------------------
-  // z = Linv' (-(g - Q1 c1) + Q1 y), u = R^-1 (y + c1), g = Linv h, c1 = Q1' g, R' y = b_W.
-  void computePoint() noexcept {
-    s_ = h_eff_;
-    L_.matrixL().solveInPlace(s_);  // g = L^-1 h
+  // Solves H_d z + hv = N u, N'z = b_W (H_d = H + delta I) with the factorisation:
+  // z = L^-T (-(g - Q1 c1) + Q1 y), u = R^-1 (y + c1), g = L^-1 hv, c1 = Q1' g, R' y = b_W.
+  // b_W is taken from the bounds (use_bounds) or from r_.
+  void workingSetSolve(const Vector& hv, bool use_bounds, Vector& z_out, Vector& u_out) noexcept {
+    s_ = hv;
+    L_.matrixL().solveInPlace(s_);  // g
     if (q_ > 0) {
       auto Q1 = Q_.leftCols(q_);
       d1_.head(q_).noalias() = Q1.transpose() * s_;  // c1
-      for (int k = 0; k < q_; ++k) r_(k) = rhsOf(active_(k), active_sign_(k));
+      if (use_bounds) {
+        for (int k = 0; k < q_; ++k) r_(k) = rhsOf(active_(k), active_sign_(k));
+      }
       R_.topLeftCorner(q_, q_).transpose().template triangularView<Eigen::Lower>().solveInPlace(
           r_.head(q_));  // y
       tmp2_.head(q_) = d1_.head(q_) + r_.head(q_);
       w_ = -s_;
       w_.noalias() += Q1 * tmp2_.head(q_);
-      u_.head(q_) = tmp2_.head(q_);
-      R_.topLeftCorner(q_, q_).template triangularView<Eigen::Upper>().solveInPlace(u_.head(q_));
+      u_out.head(q_) = tmp2_.head(q_);
+      R_.topLeftCorner(q_, q_).template triangularView<Eigen::Upper>().solveInPlace(u_out.head(q_));
     } else {
       w_ = -s_;
     }
-    z_ = w_;
-    L_.matrixU().solveInPlace(z_);
-    updateAz();
+    z_out = w_;
+    L_.matrixU().solveInPlace(z_out);
+  }
+
+  // The working-set point, plus one step of iterative refinement when H was regularised (the
+  // solve then amplifies round-off by about 1/delta).
+  // with_az = false leaves A z stale (az_stale_) for callers that only need z and u.
+  void computePoint(bool with_az = true) noexcept {
+    workingSetSolve(h_eff_, true, z_, u_);
+    az_stale_ = true;
+    if (delta_ > 0) {
+      updateAz();
+      // Residuals of H_d z + h_eff = N u and N'z = b_W.
+      res_.noalias() = H_ * z_;
+      res_ += delta_ * z_ + h_eff_;
+      for (int k = 0; k < q_; ++k) {
+        const int c = active_(k);
+        const Scalar y = Scalar(active_sign_(k)) * u_(k);
+        if (c < n_) {
+          res_(c) -= y;
+        } else {
+          res_.noalias() -= y * A_.row(c - n_).transpose();
+        }
+        r_(k) = rhsOf(c, active_sign_(k)) - Scalar(active_sign_(k)) * valueOf(c);
+      }
+      workingSetSolve(res_, false, dz_, du_);
+      z_ += dz_;
+      if (q_ > 0) u_.head(q_) += du_.head(q_);
+      az_stale_ = true;
+    }
+    if (with_az) updateAz();
   }
 
   void updateAz() noexcept {
     if (m_ > 0) Az_.noalias() = A_ * z_;
+    az_stale_ = false;
+  }
+  void ensureAz() noexcept {
+    if (az_stale_) updateAz();
   }
 
   // ---- working set bookkeeping ----------------------------------------------------------------
@@ -440,25 +497,23 @@ class ActiveSetQp {
   // factorised set equals ws_ (the hot-start QR can be reused).
   bool sanitiseWorkingSet() noexcept {
     bool unchanged = true;
-    for (int c = 0; c < n_ + m_; ++c) {
-      const Scalar lo = lowerOf(c), hi = upperOf(c);
+    auto fix = [&](int c, Scalar lo, Scalar hi, bool zero_row) {
       int code = ws_(c);
-      if (isZeroRow(c)) {
+      if (zero_row) {
         code = kInactive;
       } else if (lo == hi) {
         code = kEquality;
-      } else if (code == kEquality) {
-        code = kInactive;
-      } else if (code == kLower && lo == -kInf) {
-        code = kInactive;
-      } else if (code == kUpper && hi == kInf) {
+      } else if (code == kEquality || (code == kLower && lo == -kInf) ||
+                 (code == kUpper && hi == kInf)) {
         code = kInactive;
       }
       if (code != ws_(c)) {
         unchanged = false;
         ws_(c) = code;
       }
-    }
+    };
+    for (int j = 0; j < n_; ++j) fix(j, lb_(j), ub_(j), false);
+    for (int i = 0; i < m_; ++i) fix(n_ + i, lbA_(i), ubA_(i), row_scale_(i) == 0);
     return unchanged;
   }
 
@@ -506,20 +561,22 @@ class ActiveSetQp {
   // Drop inequalities with negative multipliers (most negative first) until the working-set
   // point is dual feasible: the start point of the dual method.
   void dropNegativeMultipliers() noexcept {
+    // All negative multipliers are dropped together (from the back, so indices stay valid),
+    // then the point is recomputed; repeated until none is left. Each round costs O(n^2).
     for (;;) {
-      int worst = -1;
-      Scalar most = 0;
-      for (int k = 0; k < q_; ++k) {
-        if (isEqualityEntry(k)) continue;
-        if (u_(k) < most) {
-          most = u_(k);
-          worst = k;
+      int dropped = 0;
+      for (int k = q_ - 1; k >= 0; --k) {
+        if (u_(k) < 0 && !isEqualityEntry(k)) {
+          dropEntry(k);
+          ++dropped;
         }
       }
-      if (worst < 0) return;
-      dropEntry(worst);
-      ++info_.iterations;
-      computePoint();
+      if (dropped == 0) {
+        ensureAz();
+        return;
+      }
+      info_.iterations += dropped;
+      computePoint(/*with_az=*/false);
     }
   }
 
@@ -535,21 +592,18 @@ class ActiveSetQp {
 
   // Most violated inactive constraint (relative violation); returns false if none.
   bool mostViolated(int* c_out, int* sign_out, Scalar* viol_out) const noexcept {
-    const Scalar tol = Scalar(settings_.feasibility_tol);
     Scalar best = 0;
     int best_c = -1, best_sign = 0;
-    auto consider = [&](int c, Scalar val) {
-      const Scalar lo = lowerOf(c), hi = upperOf(c);
-      const Scalar vlo = lo - val, vhi = val - hi;
-      if (vlo > tol * tolScale(lo)) {
-        const Scalar rel = vlo / tolScale(lo);
+    auto consider = [&](int c, Scalar val, Scalar lo, Scalar hi) {
+      if (val < lo_thr_(c)) {
+        const Scalar rel = (lo - val) * lo_inv_(c);
         if (rel > best) {
           best = rel;
           best_c = c;
           best_sign = 1;
         }
-      } else if (vhi > tol * tolScale(hi)) {
-        const Scalar rel = vhi / tolScale(hi);
+      } else if (val > hi_thr_(c)) {
+        const Scalar rel = (val - hi) * hi_inv_(c);
         if (rel > best) {
           best = rel;
           best_c = c;
@@ -558,26 +612,33 @@ class ActiveSetQp {
       }
     };
     for (int j = 0; j < n_; ++j) {
-      const int code = ws_(j);
-      if (code == kLower || code == kUpper || in_set_(j) != 0) continue;
-      consider(j, z_(j));
+      if (in_set_(j) == 0) consider(j, z_(j), lb_(j), ub_(j));
     }
-    for (int i = 0; i < m_; ++i) {
-      const int c = n_ + i;
-      const int code = ws_(c);
-      if (code == kLower || code == kUpper || in_set_(c) != 0) continue;
-      if (row_scale_(i) == 0) {
-        // a zero row: 0 must lie in [lbA, ubA] (already scaled: unscaled values kept).
-        consider(c, Scalar(0));
-        continue;
-      }
-      consider(c, Az_(i));
+    for (int i = 0; i < m_; ++i) {  // zero rows have Az = 0 against their unscaled bounds
+      if (in_set_(n_ + i) == 0) consider(n_ + i, Az_(i), lbA_(i), ubA_(i));
     }
     if (best_c < 0) return false;
     *c_out = best_c;
     *sign_out = best_sign;
     *viol_out = rhsOf(best_c, best_sign) - best_sign * valueOf(best_c);
     return true;
+  }
+
+  // Violation thresholds lo - tol max(1, |lo|), hi + tol max(1, |hi|) and the inverse scales
+  // 1 / max(1, |bound|) (0 for infinite bounds), per bound then row.
+  void prepareThresholds() noexcept {
+    const Scalar tol = Scalar(settings_.feasibility_tol);
+    // Infinite bounds give infinite thresholds and a zero inverse scale (1 / inf).
+    lo_inv_.head(n_) = lb_.array().abs().max(Scalar(1)).inverse();
+    hi_inv_.head(n_) = ub_.array().abs().max(Scalar(1)).inverse();
+    lo_thr_.head(n_) = lb_.array() - tol * lb_.array().abs().max(Scalar(1));
+    hi_thr_.head(n_) = ub_.array() + tol * ub_.array().abs().max(Scalar(1));
+    if (m_ > 0) {
+      lo_inv_.tail(m_) = lbA_.array().abs().max(Scalar(1)).inverse();
+      hi_inv_.tail(m_) = ubA_.array().abs().max(Scalar(1)).inverse();
+      lo_thr_.tail(m_) = lbA_.array() - tol * lbA_.array().abs().max(Scalar(1));
+      hi_thr_.tail(m_) = ubA_.array() + tol * ubA_.array().abs().max(Scalar(1));
+    }
   }
 
   // Checks the infeasibility certificate n_p = N r (r_k <= 0 on inequalities), b_p > r'b_W:
@@ -615,6 +676,7 @@ class ActiveSetQp {
     for (;;) {
       int p = -1, sign = 0;
       Scalar viol = 0;
+      ensureAz();
       if (!mostViolated(&p, &sign, &viol)) return QpStatus::Optimal;
       if (isZeroRow(p)) return QpStatus::Infeasible;
       Scalar up = 0;  // multiplier of the entering constraint
@@ -677,8 +739,8 @@ class ActiveSetQp {
           break;
         }
         dropEntry(kb);
-        updateAz();
-        viol = rhsOf(p, sign) - Scalar(sign) * valueOf(p);
+        az_stale_ = true;  // only p's value is needed until p enters
+        viol = rhsOf(p, sign) - Scalar(sign) * rowDot(p, z_);
         if (!(viol > 0)) {  // satisfied by the partial step (round-off): add it if possible
           if (up > 0) {
             transformNormal(p, sign);
@@ -715,7 +777,7 @@ class ActiveSetQp {
   // One full solve from ws_ (rebuilt unless reuse_factor), with proximal rounds for PSD H.
   QpStatus run(bool reuse_factor) noexcept {
     // Zero rows are checked directly: 0 in [lbA, ubA] or a one-line certificate.
-    for (int i = 0; i < m_; ++i) {
+    for (int i = 0; i < m_ && zero_rows_ > 0; ++i) {
       if (row_scale_(i) != 0) continue;
       const Scalar tol = Scalar(settings_.feasibility_tol);
       if (lbA_(i) > tol * tolScale(lbA_(i)) || ubA_(i) < -tol * tolScale(ubA_(i))) {
@@ -724,8 +786,10 @@ class ActiveSetQp {
       }
     }
     info_.factorisation_reused = reuse_factor;
-    if (!reuse_factor) rebuild();
-    syncWorkingSetCodes();
+    if (!reuse_factor) {
+      rebuild();
+      syncWorkingSetCodes();
+    }
     refreshInSet();
     h_eff_ = h_;
     if (delta_ > 0) {
@@ -790,6 +854,7 @@ class ActiveSetQp {
   }
 
   QpStatus finish(QpStatus st, Clock::time_point t0) noexcept {
+    if (has_factor_) ensureAz();
     info_.status = st;
     if (st == QpStatus::InvalidInput) {
       info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
@@ -847,15 +912,15 @@ class ActiveSetQp {
     tmp2_ -= yb_;
     tmp2_ -= tmp_;
     Scalar primal = 0;
-    for (int j = 0; j < n_; ++j) {
-      primal = std::max(primal, (lb_(j) - z_(j)) / tolScale(lb_(j)));
-      primal = std::max(primal, (z_(j) - ub_(j)) / tolScale(ub_(j)));
-    }
-    for (int i = 0; i < m_; ++i) {
-      const Scalar val = row_scale_(i) == 0 ? Scalar(0) : Az_(i);
-      primal = std::max(primal, (lbA_(i) - val) / tolScale(lbA_(i)));
-      primal = std::max(primal, (val - ubA_(i)) / tolScale(ubA_(i)));
-      yc_(i) *= row_scale_(i);  // unscale: A' yc = A_s' yc_s
+    auto violation = [&](int c, Scalar val, Scalar lo, Scalar hi) {
+      if (val < lo) primal = std::max(primal, (lo - val) * lo_inv_(c));
+      if (val > hi) primal = std::max(primal, (val - hi) * hi_inv_(c));
+    };
+    for (int j = 0; j < n_; ++j) violation(j, z_(j), lb_(j), ub_(j));
+    for (int i = 0; i < m_; ++i) violation(n_ + i, Az_(i), lbA_(i), ubA_(i));
+    for (int k = 0; k < q_; ++k) {  // unscale: A' yc = A_s' yc_s
+      const int c = active_(k);
+      if (c >= n_) yc_(c - n_) *= row_scale_(c - n_);
     }
     info_.stationarity = double(tmp2_.template lpNorm<Eigen::Infinity>() / ref);
     info_.primal_feasibility = double(primal);
@@ -869,20 +934,26 @@ class ActiveSetQp {
   int n_, m_;
   QpSettings settings_;
   bool sizes_ok_ = true;
-  bool has_factor_ = false;  // L_, Linv_, A_ and row_scale_ belong to the last solve()
+  bool has_factor_ = false;  // L_, A_, row_scale_ and row_cache_ belong to the last solve()
   bool has_ws_ = false;      // ws_ holds a working set to warm start from
   bool qr_valid_ = false;    // Q_, R_, active_ factorise the working set in ws_
   int q_ = 0;
-  int skipped_ = 0;  // constraints marked kSkipped in in_set_
+  int skipped_ = 0;       // constraints marked kSkipped in in_set_
+  bool az_stale_ = true;  // Az_ does not belong to z_
+  int zero_rows_ = 0;
   Scalar delta_ = 0;
   Clock::time_point start_{};
   QpInfo info_;
 
   SquareMatrix H_, Q_, R_;
   Eigen::LLT<SquareMatrix, Eigen::Lower> L_;
-  RowMatrix A_;  // rows scaled to unit norm (zero rows stay zero)
+  RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
+  CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
+  Eigen::Matrix<int, NC, 1> row_cached_;
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
+  ConstraintVector lo_thr_, hi_thr_, lo_inv_, hi_inv_;  // see prepareThresholds()
   Vector h_, h_eff_, lb_, ub_, z_, z_prev_, yb_, v_, w_, s_, d1_, r_, u_, tmp_, tmp2_;
+  Vector res_, dz_, du_;  // iterative refinement
   Scalar v_norm2_ = 0;
   IntVector active_;
   SignVector active_sign_;
