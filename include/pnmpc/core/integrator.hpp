@@ -81,11 +81,8 @@ class Rk4 {
   void integrate(const State& x, const Input& u, State& x_next, MatrixA& A,
                  MatrixB& B) const noexcept {
     const double h = dt_ / substeps_;
-    Eigen::Matrix<double, kNx, kNdx> E;
-    model_->tangentToEmbedding(x, E);
     Sensitivity S;
-    S.template leftCols<kNdx>() = E;
-    S.template rightCols<kNu>().setZero();
+    initialSensitivity(*model_, x, S, 0);
     State y = x, k, ys, acc;
     Sensitivity K, Ss, Kacc;
     for (int s = 0; s < substeps_; ++s) {
@@ -119,6 +116,20 @@ class Rk4 {
   }
 
  private:
+  // The model's own initial sensitivity when it provides one, else S = [E 0].
+  template <class M>
+  static auto initialSensitivity(const M& m, const State& x, Sensitivity& S, int) noexcept
+      -> decltype(m.initialSensitivity(x, S), void()) {
+    m.initialSensitivity(x, S);
+  }
+  template <class M>
+  static void initialSensitivity(const M& m, const State& x, Sensitivity& S, long) noexcept {
+    Eigen::Matrix<double, kNx, kNdx> E;
+    m.tangentToEmbedding(x, E);
+    S.template leftCols<kNdx>() = E;
+    S.template rightCols<kNu>().setZero();
+  }
+
   const Model* model_;
   double dt_ = 0.0;
   int substeps_ = 1;

@@ -47,8 +47,15 @@ class Gtmr {
   using Input = Eigen::Matrix<double, kNu, 1>;
   using Thrusts = Eigen::Matrix<double, NumRotors, 1>;
   using Allocation = Eigen::Matrix<double, 3, NumRotors>;
+  // Reduced forward sensitivity carried by Rk4 (see sensitivityRate): rows [p q v omega tau],
+  // columns [dtheta domega dgamma u] of d x / d [dx u]. The omitted parts are known in closed form
+  // along the flow: the dp columns stay [I; 0], the dv columns are [t I; 0; I; 0; 0], and the
+  // gamma rows are [0 0 0 0 I t I]; tau is a clock row (every entry equals t, its rate is 1).
   // Row-major: the structured products in sensitivityRate act on contiguous row blocks.
-  using Sensitivity = Eigen::Matrix<double, kNx, kNdx + kNu, Eigen::RowMajor>;
+  static constexpr int kSRows = 14, kSCols = 6 + 2 * NumRotors;
+  static constexpr int kSth = 0, kSw = 3, kSg = 6, kSu = 6 + NumRotors;  // reduced columns
+  static constexpr int kT = 13;                                          // clock row
+  using Sensitivity = Eigen::Matrix<double, kSRows, kSCols, Eigen::RowMajor>;
   using RowJacobian = Eigen::Matrix<double, 3, kNdx>;
 
   /// Invariant: parameters validated; G_f, G_tau, J^-1 and J^-1 G_tau cached from them.
@@ -121,66 +128,67 @@ class Gtmr {
     xdot.template segment<NumRotors>(kG) = u;
   }
 
-  /// xdot = f(x, u) and K = (df/dx) S_x + (df/du) S_u, exploiting the block structure of df/dx.
+  /// xdot = f(x, u) and K = dS/dt for the reduced sensitivity S (see Sensitivity): the rows
+  /// p, q, v, omega of (df/dx) S_x + (df/du) S_u with the closed-form parts substituted, and 1 for
+  /// the clock row. Valid for S of the structure kept by Rk4 (initialSensitivity and linear
+  /// combinations of S and K).
   void sensitivityRate(const State& x, const Input& u, const Sensitivity& S, State& xdot,
                        Sensitivity& K) const noexcept {
+    Terms t;
+    terms(x, t);
+    xdot.template segment<3>(kP) = x.template segment<3>(kV);
     const double qw = x(kQ);
     const Eigen::Vector3d qv = x.template segment<3>(kQ + 1);
     const Eigen::Vector3d w = x.template segment<3>(kW);
-    const Eigen::Vector3d f = G_f_over_m_ * x.template segment<NumRotors>(kG);
-    const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(kQ));
-    const Eigen::Vector3d Jw = J_ * w;
-    xdot.template segment<3>(kP) = x.template segment<3>(kV);
     xdot(kQ) = -0.5 * qv.dot(w);
     xdot.template segment<3>(kQ + 1) = 0.5 * (qw * w + qv.cross(w));
-    xdot.template segment<3>(kV).noalias() = R * f;
-    xdot(kV + 2) -= params_.gravity;
-    xdot.template segment<3>(kW).noalias() =
-        J_inv_G_tau_ * x.template segment<NumRotors>(kG) - J_inv_ * w.cross(Jw);
+    xdot.template segment<3>(kV) = t.a;
+    xdot.template segment<3>(kW) = t.wd;
     xdot.template segment<NumRotors>(kG) = u;
+    const double tau = S(kT, 0);
     // p_dot = v
     K.template middleRows<3>(kP) = S.template middleRows<3>(kV);
     // q_dot = 1/2 Omega(w) q + 1/2 Xi(q) w
-    Eigen::Matrix<double, 4, 4> dq_dq;
-    dq_dq << 0.0, -w.x(), -w.y(), -w.z(), w.x(), 0.0, w.z(), -w.y(), w.y(), -w.z(), 0.0, w.x(),
-        w.z(), w.y(), -w.x(), 0.0;
-    Eigen::Matrix<double, 4, 3> dq_dw;
-    dq_dw.row(0) = -qv.transpose();
-    dq_dw.template bottomRows<3>() = qw * Eigen::Matrix3d::Identity() + skew(qv);
-    K.template middleRows<4>(kQ).noalias() = (0.5 * dq_dq) * S.template middleRows<4>(kQ);
-    K.template middleRows<4>(kQ).noalias() += (0.5 * dq_dw) * S.template middleRows<3>(kW);
-    // v_dot = R(q) G_f gamma / m - g e_z, with R(q) the homogeneous quadratic of so3.hpp.
-    Eigen::Matrix<double, 3, 4> dv_dq;
-    dv_dq.col(0) = 2.0 * (qw * f + qv.cross(f));
-    dv_dq.template rightCols<3>() = 2.0 * (qv.dot(f) * Eigen::Matrix3d::Identity() +
-                                           qv * f.transpose() - f * qv.transpose() - qw * skew(f));
-    const Allocation RGm = R * G_f_over_m_;
-    K.template middleRows<3>(kV).noalias() = dv_dq * S.template middleRows<4>(kQ);
-    K.template middleRows<3>(kV).noalias() += RGm * S.template middleRows<NumRotors>(kG);
+    K.template middleRows<4>(kQ).noalias() = t.dq_dq * S.template middleRows<4>(kQ);
+    K.template middleRows<4>(kQ).noalias() += t.dq_dw * S.template middleRows<3>(kW);
+    // v_dot = R(q) G_f gamma / m - g e_z; d gamma = [0 0 I tau I] in the reduced columns.
+    K.template middleRows<3>(kV).noalias() = t.dv_dq * S.template middleRows<4>(kQ);
+    K.template block<3, NumRotors>(kV, kSg) += t.RGm;
+    K.template block<3, NumRotors>(kV, kSu) += tau * t.RGm;
     // J omega_dot = G_tau gamma - omega x J omega
-    const Eigen::Matrix3d dw_dw = J_inv_ * (skew(Jw) - skew(w) * J_);
-    K.template middleRows<3>(kW).noalias() = dw_dw * S.template middleRows<3>(kW);
-    K.template middleRows<3>(kW).noalias() += J_inv_G_tau_ * S.template middleRows<NumRotors>(kG);
-    // gamma_dot = u
-    K.template middleRows<NumRotors>(kG).template leftCols<kNdx>().setZero();
-    K.template middleRows<NumRotors>(kG).template rightCols<kNu>().setIdentity();
+    K.template middleRows<3>(kW).noalias() = t.dw_dw * S.template middleRows<3>(kW);
+    K.template block<3, NumRotors>(kW, kSg) += J_inv_G_tau_;
+    K.template block<3, NumRotors>(kW, kSu) += tau * J_inv_G_tau_;
+    K.row(kT).setOnes();
   }
 
   /// Dense Jacobians of the embedding dynamics (reference for tests; the integrator uses
   /// sensitivityRate).
-  void dynamicsJacobians(const State& x, const Input& u, Eigen::Matrix<double, kNx, kNx>& F_x,
+  void dynamicsJacobians(const State& x, const Input&, Eigen::Matrix<double, kNx, kNx>& F_x,
                          Eigen::Matrix<double, kNx, kNu>& F_u) const noexcept {
-    Sensitivity Si, Ki;  // column j of F_x is sensitivityRate applied to the unit vector e_j
-    State xdot;
+    Terms t;
+    terms(x, t);
     F_x.setZero();
-    for (int j = 0; j < kNx; ++j) {
-      Si.setZero();
-      Si(j, 0) = 1.0;
-      sensitivityRate(x, u, Si, xdot, Ki);
-      F_x.col(j) = Ki.col(0);
-    }
+    F_x.template block<3, 3>(kP, kV).setIdentity();
+    F_x.template block<4, 4>(kQ, kQ) = t.dq_dq;
+    F_x.template block<4, 3>(kQ, kW) = t.dq_dw;
+    F_x.template block<3, 4>(kV, kQ) = t.dv_dq;
+    F_x.template block<3, NumRotors>(kV, kG) = t.RGm;
+    F_x.template block<3, 3>(kW, kW) = t.dw_dw;
+    F_x.template block<3, NumRotors>(kW, kG) = J_inv_G_tau_;
     F_u.setZero();
     F_u.template middleRows<NumRotors>(kG).setIdentity();
+  }
+
+  /// The reduced sensitivity at the start of an interval: S = [E 0] for E of tangentToEmbedding,
+  /// in the reduced layout (tau = 0).
+  void initialSensitivity(const State& x, Sensitivity& S) const noexcept {
+    S.setZero();
+    const double qw = x(kQ);
+    const Eigen::Vector3d qv = x.template segment<3>(kQ + 1);
+    S.template block<1, 3>(kQ, kSth) = -0.5 * qv.transpose();
+    S.template block<3, 3>(kQ + 1, kSth) = 0.5 * (qw * Eigen::Matrix3d::Identity() + skew(qv));
+    S.template block<3, 3>(kW, kSw).setIdentity();
   }
 
   /// d(x ⊞ dx)/d dx at dx = 0.
@@ -212,9 +220,11 @@ class Gtmr {
     P.template block<NumRotors, NumRotors>(kDg, kG).setIdentity();
   }
 
-  /// AB = P S for the P of embeddingToTangent, applied block by block.
+  /// AB = P S for the P of embeddingToTangent, applied block by block to the full sensitivity
+  /// that the reduced S stands for.
   void projectToTangent(const State& x, const Sensitivity& S,
                         Eigen::Matrix<double, kNdx, kNdx + kNu>& AB) const noexcept {
+    constexpr int kR = 3 + 2 * NumRotors;  // reduced columns domega, dgamma, u
     const Quat q = x.template segment<4>(kQ);
     const double n = q.norm();
     const Quat qh = q / n;
@@ -222,9 +232,21 @@ class Gtmr {
     Pq.col(0) = (-2.0 / n) * qh.template tail<3>();
     Pq.template rightCols<3>() =
         (2.0 / n) * (qh(0) * Eigen::Matrix3d::Identity() - skew(qh.template tail<3>()));
-    AB.template middleRows<3>(kDp) = S.template middleRows<3>(kP);
-    AB.template middleRows<3>(kDth).noalias() = Pq * S.template middleRows<4>(kQ);
-    AB.template bottomRows<6 + NumRotors>() = S.template bottomRows<6 + NumRotors>();
+    const double tau = S(kT, 0);
+    AB.setZero();
+    AB.template block<3, 3>(kDp, kDp).setIdentity();
+    AB.template block<3, 3>(kDp, kDth) = S.template block<3, 3>(kP, kSth);
+    AB.template block<3, 3>(kDp, kDv).diagonal().setConstant(tau);
+    AB.template block<3, kR>(kDp, kDw) = S.template block<3, kR>(kP, kSw);
+    const Eigen::Matrix<double, 3, kSCols> Sth = Pq * S.template middleRows<4>(kQ);
+    AB.template block<3, 3>(kDth, kDth) = Sth.template leftCols<3>();
+    AB.template block<3, kR>(kDth, kDw) = Sth.template rightCols<kR>();
+    AB.template block<3, 3>(kDv, kDth) = S.template block<3, 3>(kV, kSth);
+    AB.template block<3, 3>(kDv, kDv).setIdentity();
+    AB.template block<3, kR>(kDv, kDw) = S.template block<3, kR>(kV, kSw);
+    AB.template block<3, kR>(kDw, kDw) = S.template block<3, kR>(kW, kSw);
+    AB.template block<NumRotors, NumRotors>(kDg, kDg).setIdentity();
+    AB.template block<NumRotors, NumRotors>(kDg, kNdx).diagonal().setConstant(tau);
   }
 
   void normalize(State& x) const noexcept { x.template segment<4>(kQ).normalize(); }
@@ -297,6 +319,40 @@ class Gtmr {
       if (r.drag_to_thrust < 0.0) throw std::invalid_argument(f + "drag_to_thrust must be >= 0");
     }
     p.limits.validate(n);
+  }
+
+  // Terms of f and df/dx at one state, shared by sensitivityRate and dynamicsJacobians.
+  struct Terms {
+    Eigen::Vector3d a, wd;
+    Eigen::Matrix<double, 4, 4> dq_dq;  // 1/2 Omega(w)
+    Eigen::Matrix<double, 4, 3> dq_dw;  // 1/2 Xi(q)
+    Eigen::Matrix<double, 3, 4> dv_dq;
+    Allocation RGm;
+    Eigen::Matrix3d dw_dw;
+  };
+
+  void terms(const State& x, Terms& t) const noexcept {
+    const double qw = x(kQ);
+    const Eigen::Vector3d qv = x.template segment<3>(kQ + 1);
+    const Eigen::Vector3d w = x.template segment<3>(kW);
+    const Thrusts g = x.template segment<NumRotors>(kG);
+    const Eigen::Vector3d f = G_f_over_m_ * g;
+    const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(kQ));
+    const Eigen::Vector3d Jw = J_ * w;
+    t.a.noalias() = R * f;
+    t.a.z() -= params_.gravity;
+    t.wd.noalias() = J_inv_G_tau_ * g - J_inv_ * w.cross(Jw);
+    const Eigen::Vector3d hw = 0.5 * w;
+    t.dq_dq << 0.0, -hw.x(), -hw.y(), -hw.z(), hw.x(), 0.0, hw.z(), -hw.y(), hw.y(), -hw.z(), 0.0,
+        hw.x(), hw.z(), hw.y(), -hw.x(), 0.0;
+    t.dq_dw.row(0) = -0.5 * qv.transpose();
+    t.dq_dw.template bottomRows<3>() = 0.5 * (qw * Eigen::Matrix3d::Identity() + skew(qv));
+    t.dv_dq.col(0) = 2.0 * (qw * f + qv.cross(f));
+    t.dv_dq.template rightCols<3>() =
+        2.0 * (qv.dot(f) * Eigen::Matrix3d::Identity() + qv * f.transpose() - f * qv.transpose() -
+               qw * skew(f));
+    t.RGm.noalias() = R * G_f_over_m_;
+    t.dw_dw.noalias() = J_inv_ * (skew(Jw) - skew(w) * J_);
   }
 
   GtmrParameters params_;
