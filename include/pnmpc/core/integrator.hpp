@@ -88,24 +88,19 @@ class Rk4 {
     for (int s = 0; s < substeps_; ++s) {
       model_->sensitivityRate(y, u, S, k, K);
       acc = k;
-      Kacc = K;
       ys = y + (0.5 * h) * k;
-      Ss = S + (0.5 * h) * K;
+      stage(S, K, 0.5 * h, Ss, Kacc, 0.0);
       model_->sensitivityRate(ys, u, Ss, k, K);
       acc += 2.0 * k;
-      Kacc += 2.0 * K;
       ys = y + (0.5 * h) * k;
-      Ss = S + (0.5 * h) * K;
+      stage(S, K, 0.5 * h, Ss, Kacc, 2.0);
       model_->sensitivityRate(ys, u, Ss, k, K);
       acc += 2.0 * k;
-      Kacc += 2.0 * K;
       ys = y + h * k;
-      Ss = S + h * K;
+      stage(S, K, h, Ss, Kacc, 2.0);
       model_->sensitivityRate(ys, u, Ss, k, K);
-      acc += k;
-      Kacc += K;
-      y += (h / 6.0) * acc;
-      S += (h / 6.0) * Kacc;
+      y += (h / 6.0) * (acc + k);
+      finish(S, K, h / 6.0, Kacc);
     }
     Eigen::Matrix<double, kNdx, kNs> AB;
     model_->projectToTangent(y, S, AB);
@@ -116,6 +111,34 @@ class Rk4 {
   }
 
  private:
+  // Fused stage update: Ss = S + c K and Kacc (= K when w == 0, else += w K) in one pass.
+  static void stage(const Sensitivity& S, const Sensitivity& K, double c, Sensitivity& Ss,
+                    Sensitivity& Kacc, double w) noexcept {
+    const double* s = S.data();
+    const double* k = K.data();
+    double* ss = Ss.data();
+    double* ka = Kacc.data();
+    if (w == 0.0) {
+      for (Eigen::Index i = 0; i < S.size(); ++i) {
+        ss[i] = s[i] + c * k[i];
+        ka[i] = k[i];
+      }
+    } else {
+      for (Eigen::Index i = 0; i < S.size(); ++i) {
+        ss[i] = s[i] + c * k[i];
+        ka[i] += w * k[i];
+      }
+    }
+  }
+  // S += c (Kacc + K).
+  static void finish(Sensitivity& S, const Sensitivity& K, double c,
+                     const Sensitivity& Kacc) noexcept {
+    double* s = S.data();
+    const double* k = K.data();
+    const double* ka = Kacc.data();
+    for (Eigen::Index i = 0; i < S.size(); ++i) s[i] += c * (ka[i] + k[i]);
+  }
+
   // The model's own initial sensitivity when it provides one, else S = [E 0].
   template <class M>
   static auto initialSensitivity(const M& m, const State& x, Sensitivity& S, int) noexcept
