@@ -18,6 +18,9 @@
 //   void projectToTangent(const State& x, const Sensitivity& S,
 //                         Eigen::Matrix<double, kNdx, kNdx + kNu>& AB) const noexcept;
 //   void normalize(State& x) const noexcept;  // project back onto the manifold
+//   // optional: a reduced Sensitivity (only the blocks not known in closed form) and its
+//   // start value; without it S starts as [E 0] with E from tangentToEmbedding.
+//   void initialSensitivity(const State& x, Sensitivity& S) const noexcept;
 //
 // The ODE is integrated in the embedding (classic RK4, fourth order), the result is projected
 // back onto the manifold once per interval, and the sensitivities are carried through the same

@@ -1,4 +1,4 @@
-// Quadrotor with 1 and 2 camera-feature pairs, N = 10 and 20.
+// Quadrotor with 1 and 2 camera-feature pairs, N = 10.
 #include "bench_loop.hpp"
 
 namespace pnmpc::bench {
@@ -26,5 +26,3 @@ using namespace pnmpc::bench;
 
 PNMPC_LOOP_BENCHMARK(BM_QuadPairs<1, 10>);
 PNMPC_LOOP_BENCHMARK(BM_QuadPairs<2, 10>);
-PNMPC_LOOP_BENCHMARK(BM_QuadPairs<1, 20>);
-PNMPC_LOOP_BENCHMARK(BM_QuadPairs<2, 20>);
