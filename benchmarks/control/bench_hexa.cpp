@@ -21,8 +21,6 @@ void BM_HexaThreePairs(benchmark::State& state) {
 }  // namespace pnmpc::bench
 
 using namespace pnmpc::bench;
-#define PNMPC_LOOP_BENCHMARK(fn) \
-  BENCHMARK(fn)->UseManualTime()->Iterations(6000)->Unit(benchmark::kMicrosecond)
 
 PNMPC_LOOP_BENCHMARK(BM_HexaThreePairs<10>);
 PNMPC_LOOP_BENCHMARK(BM_HexaThreePairs<20>);

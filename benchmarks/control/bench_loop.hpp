@@ -13,6 +13,10 @@
 #include "control/control_fixtures.hpp"
 #include "pnmpc/control/controller.hpp"
 
+/// Registers a loop benchmark: one iteration is one control step, timed manually.
+#define PNMPC_LOOP_BENCHMARK(fn) \
+  BENCHMARK(fn)->UseManualTime()->Iterations(6000)->Unit(benchmark::kMicrosecond)
+
 namespace pnmpc::bench {
 
 using Clock = std::chrono::steady_clock;
@@ -84,6 +88,21 @@ inline ReferencePoint hoverAt(double x, double y, double z, double roll = 0.0) {
   r.p = Eigen::Vector3d(x, y, z);
   r.q = quatExp(Eigen::Vector3d(roll, 0.0, 0.0));
   return r;
+}
+
+/// Quadrotor, front and down cameras, P pairs, horizon N: hover-to-hover past the visibility
+/// limit of the ground marker and back.
+template <int P, int N>
+void BM_QuadPairs(benchmark::State& state) {
+  using C = PerceptiveController<4, P, N>;
+  typename C::Config cfg;
+  cfg.vehicle = presets::quadrotorX();
+  cfg.dt = N == 10 ? 0.1 : 0.05;
+  cfg.cameras = {test::frontCamera(), test::downCamera()};
+  cfg.pairs.clear();
+  for (int j = 0; j < P; ++j) cfg.pairs.push_back({j == 0 ? 1 : 0});
+  runLoop<C>(state, cfg, {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1)},
+             hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 
 }  // namespace pnmpc::bench

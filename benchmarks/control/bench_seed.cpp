@@ -41,7 +41,5 @@ void BM_SeedQuad(benchmark::State& state) {
 }  // namespace pnmpc::bench
 
 using namespace pnmpc::bench;
-#define PNMPC_LOOP_BENCHMARK(fn) \
-  BENCHMARK(fn)->UseManualTime()->Iterations(6000)->Unit(benchmark::kMicrosecond)
 
 PNMPC_LOOP_BENCHMARK(BM_SeedQuad);
