@@ -9,7 +9,8 @@ namespace pnmpc {
 enum class Status {
   Solved,               ///< hard QP optimal; plan updated
   SolvedSoftened,       ///< hard QP infeasible, softened QP optimal; info() holds the slack
-  QpIterationLimit,     ///< QP stopped at its cap or time budget; its iterate applied, u clipped
+  QpIterationLimit,     ///< QP stopped at its cap or time budget; its feasible iterate applied
+  QpIterationRejected,  ///< QP stopped at its cap with a row-violating iterate; plan kept
   QpInfeasible,         ///< infeasible even with slacks (or nothing softenable); plan kept
   QpFailure,            ///< numerical failure or invalid QP data; plan kept
   InvalidMeasurement,   ///< NaN/Inf in x0, or x0 off the manifold beyond tolerance; plan kept
