@@ -147,18 +147,32 @@ TEST(CoreGeneric, SqpSolvesUnicycleAroundObstacle) {
 }
 
 // Drives an RTI loop for `steps` samples on the exact plant; returns the final plant state.
+// With noise > 0 the plant state gets fixed-seed Gaussian noise on position and speed, so
+// that the measurement differs from the prediction.
 State closedLoop(RtiSolver<Problem>& rti, const Problem& prob, State x, int steps,
-                 int* qp_iterations = nullptr, int* failures = nullptr) {
+                 int* qp_iterations = nullptr, int* failures = nullptr, double noise = 0.0) {
   const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
+  std::mt19937 rng(17);
+  std::normal_distribution<double> n01(0.0, 1.0);
   for (int i = 0; i < steps; ++i) {
     rti.prepare();
     Input u;
     const Status st = rti.feedback(x, u);
     if (qp_iterations) *qp_iterations += rti.info().qp_iterations;
-    if (failures && st != Status::Solved) ++*failures;
+    if (failures && !planUpdated(st)) {
+      ++*failures;
+      std::printf("step %d: %s (QP %s, softened %d, iters %d)\n", i, toString(st),
+                  qp::toString(rti.info().qp_status), rti.info().softened,
+                  rti.info().qp_iterations);
+    }
     State xn;
     plant.integrate(x, u, xn);
     x = xn;
+    if (noise > 0.0) {
+      x(0) += noise * n01(rng);
+      x(1) += noise * n01(rng);
+      x(4) += noise * n01(rng);
+    }
   }
   return x;
 }
@@ -383,7 +397,7 @@ TEST(CoreRti, HotStartUsesFewerQpIterationsThanCold) {
     State x = test::Unicycle::makeState(0, 0, 0, 0);
     rti.initialize(x, Input::Zero());
     int failures = 0;
-    closedLoop(rti, prob, x, 60, &iters[i], &failures);
+    closedLoop(rti, prob, x, 60, &iters[i], &failures, 0.01);
     EXPECT_EQ(failures, 0);
   }
   std::printf("feedback QP iterations over 60 steps: hot %d, warm %d, cold %d\n", iters[0],

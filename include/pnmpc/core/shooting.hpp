@@ -3,15 +3,20 @@
 // gaps, row violations, L1 merit) used by the SQP globalisation.
 //
 // Softening (exact penalty): for every softenable row type t (row i of c_k, or row i of c_N)
-// two slacks s_lo_t, s_hi_t >= 0, shared by all nodes, relax the rows to
-//   lo - s_lo_t <= c_k,i <= hi + s_hi_t,   with cost  rho (s_lo_t + s_hi_t) + eps/2 |s|^2.
-// This is an exact penalty (l1 over row types, l-infinity over nodes): when the hard QP is
-// feasible and rho > max_t sum_k |y_k,t| the softened QP has the hard solution with zero slacks.
+// two slacks s_lo_t, s_hi_t >= 0, shared by all nodes, relax the scaled (unit-norm) rows to
+//   lo~ - s_lo_t <= a~'du <= hi~ + s_hi_t,   with cost  rho (s_lo_t + s_hi_t) + eps/2 |s|^2,
+// so a slack is a violation measured in the input space (row violation / row norm), and every
+// slack column has coefficient +-1 (slack columns scaled by 1/|row| were ill-conditioned for
+// rows of small norm). This is an exact penalty (l1 over row types, l-infinity over nodes):
+// when the hard QP is feasible and rho > max_t sum_k |y~_k,t| (scaled duals) the softened QP
+// has the hard solution with zero slacks. The reported slack_total / slack_max are the
+// linearised row violations of the step in the problem's units.
 // Sharing over nodes keeps the fallback QP at N*nu + 2 (nc + ncN) variables, i.e. real-time
 // (one slack per node and row would add 2 N nc variables: 640 for the aerial problem).
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -205,8 +210,6 @@ class Shooting {
       du_ = z.template head<kNv>();
       yb_ = soft_qp_.dualBounds().template head<kNv>();
       yc_scaled_ = soft_qp_.dualRows();
-      out.slack_total = z.template tail<2 * kNs>().sum();
-      out.slack_max = kNs > 0 ? z.template tail<2 * kNs>().maxCoeff() : 0.0;
     } else {
       du_ = qp_.primal();
       yb_ = qp_.dualBounds();
@@ -214,6 +217,7 @@ class Shooting {
     }
     yc_ = yc_scaled_.cwiseProduct(cond_.row_scale);
     cond_.expand(dx0, du_, dx_);
+    if (out.softened) linearizedViolation(out.slack_total, out.slack_max);
     return out;
   }
 
@@ -308,15 +312,18 @@ class Shooting {
     return d;
   }
 
-  /// L1 norm of the linearised row violations at the step (nonzero only when softened).
-  double linearizedViolationL1() const noexcept {
-    double v = 0.0;
+  /// Sum and largest of the linearised row violations at the step, in the problem's units
+  /// (nonzero only when softened).
+  void linearizedViolation(double& sum, double& largest) const noexcept {
+    sum = 0.0;
+    largest = 0.0;
     for (int g = 0; g < kNg; ++g) {
       if (cond_.row_dropped(g)) continue;
       const double a = cond_.A.row(g).dot(du_);
-      v += violation(a, lbA_(g), ubA_(g)) / cond_.row_scale(g);
+      const double v = violation(a, lbA_(g), ubA_(g)) / cond_.row_scale(g);
+      sum += v;
+      largest = std::max(largest, v);
     }
-    return v;
   }
 
   // Results of the last QP: step, multipliers (rows in problem units), state deviations.
@@ -378,8 +385,8 @@ class Shooting {
     for (int g = 0; g < kNg; ++g) {
       if (cond_.row_dropped(g)) continue;
       const int t = g < kN * kNc ? g % (kNc > 0 ? kNc : 1) : kNc + (g - kN * kNc);
-      As_(g, kNv + t) = cond_.row_scale(g);
-      As_(g, kNv + kNs + t) = -cond_.row_scale(g);
+      As_(g, kNv + t) = 1.0;
+      As_(g, kNv + kNs + t) = -1.0;
     }
   }
 

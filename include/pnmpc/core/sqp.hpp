@@ -109,7 +109,8 @@ class SqpSolver {
       mu = std::max(mu, settings_.penalty_margin * ymax);
       info_.penalty = mu;
 
-      const double lin = out.softened ? core_.linearizedViolationL1() : 0.0;
+      double lin = 0.0, lin_max = 0.0;
+      if (out.softened) core_.linearizedViolation(lin, lin_max);
       const double D = core_.costDirectionalDerivative() - mu * (infeas_l1 - lin);
       // Reference merit: the largest of the last iterates, re-weighted with the current mu.
       hist_f_[it % kMaxMemory] = f;

@@ -89,8 +89,8 @@ struct RtiInfo {
   int prepare_qp_iterations = 0;  ///< of the predictive QP solved in prepare() (hot start)
   int dropped_rows = 0;           ///< general rows with no input dependence, left out
   bool softened = false;          ///< the softened QP was solved and its step used
-  double slack_total = 0.0;       ///< sum of slacks (constraint units), 0 unless softened
-  double slack_max = 0.0;         ///< largest slack
+  double slack_total = 0.0;       ///< sum of linearised row violations (problem units) if softened
+  double slack_max = 0.0;         ///< largest linearised row violation
   bool measurement_renormalized = false;  ///< x0 was projected onto the manifold
   double measurement_deviation = 0.0;     ///< |normalize(x0) - x0|_inf before projection
   double objective = 0.0;                 ///< cost of the linearisation point (before the step)
