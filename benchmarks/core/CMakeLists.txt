@@ -1,2 +1,3 @@
 pnmpc_add_benchmark(bench_core_rti SOURCES bench_rti.cpp)
 target_include_directories(bench_core_rti PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+pnmpc_add_benchmark(bench_core_aerial_size SOURCES bench_aerial_size.cpp)
