@@ -130,7 +130,7 @@ void BM_AerialSizedRti(benchmark::State& state) {
   const std::vector<Quad::Input> us0 = rti.inputs();
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0.0, 0.01);
-  std::vector<double> tp, tf, it;
+  std::vector<double> tp, tf, it, tq;
   tp.reserve(1 << 20);
   tf.reserve(1 << 20);
   it.reserve(1 << 20);
@@ -149,11 +149,13 @@ void BM_AerialSizedRti(benchmark::State& state) {
     bad += st != pnmpc::Status::Solved;
     tp.push_back(rti.info().prepare_time_us);
     tf.push_back(rti.info().feedback_time_us);
+    tq.push_back(rti.info().prepare_qp_time_us);
     it.push_back(rti.info().qp_iterations + rti.info().prepare_qp_iterations);
     state.ResumeTiming();
   }
   state.counters["prepare_p50_us"] = quantile(tp, 0.5);
   state.counters["feedback_p50_us"] = quantile(tf, 0.5);
+  state.counters["prepare_qp_p50_us"] = quantile(tq, 0.5);
   state.counters["qp_iter_p50"] = quantile(it, 0.5);
   state.counters["not_solved"] = bad;
 }

@@ -75,6 +75,7 @@ class RtiSolver {
   Status prepare() noexcept {
     const auto t0 = Clock::now();
     info_.prepare_qp_iterations = 0;
+    info_.prepare_qp_time_us = 0.0;
     prepared_ = false;
     hot_ready_ = false;
     Status st = Status::Solved;
@@ -94,6 +95,7 @@ class RtiSolver {
         prepared_ = true;
         if (start_ == QpStart::Hot) {
           const qp::QpStatus qs = core_.solvePredictive(info_.prepare_qp_iterations);
+          info_.prepare_qp_time_us = core_.qp().info().solve_time_us;
           hot_ready_ = qs == qp::QpStatus::Optimal || qs == qp::QpStatus::Infeasible ||
                        qs == qp::QpStatus::IterationLimit;
         }
