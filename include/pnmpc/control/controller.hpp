@@ -64,8 +64,9 @@ class PerceptiveController {
 
   struct Config {
     GtmrParameters vehicle;
-    double dt = 0.05;  ///< shooting interval [s]
-    int substeps = 1;  ///< RK4 steps per interval
+    double dt = 0.05;             ///< shooting interval [s]
+    int substeps = 1;             ///< RK4 steps per interval
+    double sample_time = 0.002;   ///< period of the feedback calls [s] (500 Hz)
     GtmrWeights weights;
     std::vector<CameraConfig> cameras;
     std::vector<PairConfig> pairs;
@@ -207,7 +208,14 @@ class PerceptiveController {
     if (c.qp_max_iterations < 1)
       throw std::invalid_argument("qp_max_iterations: must be >= 1, got " +
                                   std::to_string(c.qp_max_iterations));
+    if (!(c.sample_time > 0.0) || c.sample_time > c.dt + 1e-12)
+      throw std::invalid_argument("sample_time: must be in (0, dt], got " +
+                                  std::to_string(c.sample_time));
     RtiSettings s = c.rti;
+    // The plan moves by one interval per call only when the loop runs at the interval rate; at
+    // 500 Hz with 50 ms intervals the previous plan, unshifted, is the right initial guess (a
+    // whole-interval shift every 2 ms would run the plan 25 times too fast).
+    if (c.sample_time < 0.5 * c.dt) s.shift = ShiftStrategy::None;
     s.qp.max_iterations = c.qp_max_iterations;
     s.qp.time_budget_us = c.qp_time_budget_us;
     return s;
