@@ -1,0 +1,64 @@
+# pnmpc-sim: the closed-loop simulator tool, and pnmpc_sim_dispatch, the library of compiled
+# controller configurations it (and tests/sim) dispatch to at run time.
+find_package(yaml-cpp QUIET)
+find_package(nlohmann_json 3 QUIET)
+if(NOT TARGET pnmpc_vision OR NOT yaml-cpp_FOUND OR NOT nlohmann_json_FOUND)
+  message(STATUS "pnmpc-sim: not built (needs PNMPC_WITH_VISION, yaml-cpp and nlohmann_json)")
+  return()
+endif()
+
+# The compiled configurations (DESIGN.md "Contracts"). Each is one translation unit.
+set(PNMPC_SIM_ROTORS 4 6 8 CACHE STRING "Rotor counts pnmpc-sim is compiled for")
+set(PNMPC_SIM_PAIRS 1 2 3 CACHE STRING "Camera-feature pair counts pnmpc-sim is compiled for")
+set(PNMPC_SIM_HORIZONS 10 20 CACHE STRING "Horizons pnmpc-sim is compiled for")
+option(PNMPC_SIM_MOTOR_RATES
+       "Also compile every configuration with thrust-dependent (motor model) rate bounds" OFF)
+set(rates false)
+if(PNMPC_SIM_MOTOR_RATES)
+  list(APPEND rates true)
+endif()
+
+set(decls "")
+set(entries "")
+set(generated "")
+if(EXISTS ${PROJECT_SOURCE_DIR}/include/pnmpc/control/controller.hpp
+   AND EXISTS ${PROJECT_SOURCE_DIR}/include/pnmpc/core/rti.hpp)
+  foreach(R IN LISTS PNMPC_SIM_ROTORS)
+    foreach(P IN LISTS PNMPC_SIM_PAIRS)
+      foreach(H IN LISTS PNMPC_SIM_HORIZONS)
+        foreach(SB IN LISTS rates)
+          if(SB)
+            set(S rates)
+          else()
+            set(S const)
+          endif()
+          set(file ${CMAKE_CURRENT_BINARY_DIR}/controller_${R}_${P}_${H}_${S}.cpp)
+          configure_file(controller_config.cpp.in ${file} @ONLY)
+          list(APPEND generated ${file})
+          string(APPEND decls
+                 "std::unique_ptr<ControllerHandle> makeController_${R}_${P}_${H}_${S}(const Scenario&);\n")
+          string(APPEND entries "    {${R}, ${P}, ${H}, ${SB}, &makeController_${R}_${P}_${H}_${S}},\n")
+        endforeach()
+      endforeach()
+    endforeach()
+  endforeach()
+else()
+  message(STATUS "pnmpc-sim: control/controller.hpp or core/rti.hpp missing: baseline only")
+endif()
+set(PNMPC_SIM_DECLARATIONS "${decls}")
+set(PNMPC_SIM_ENTRIES "${entries}")
+string(REPLACE ";" ", " PNMPC_SIM_ROTORS_TEXT "${PNMPC_SIM_ROTORS}")
+string(REPLACE ";" ", " PNMPC_SIM_PAIRS_TEXT "${PNMPC_SIM_PAIRS}")
+string(REPLACE ";" ", " PNMPC_SIM_HORIZONS_TEXT "${PNMPC_SIM_HORIZONS}")
+string(REPLACE ";" ", " PNMPC_SIM_RATES_TEXT "${rates}")
+configure_file(controller_registry.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/controller_registry.cpp @ONLY)
+
+add_library(pnmpc_sim_dispatch STATIC ${CMAKE_CURRENT_BINARY_DIR}/controller_registry.cpp
+                                      ${generated})
+target_include_directories(pnmpc_sim_dispatch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pnmpc_sim_dispatch PUBLIC pnmpc::vision yaml-cpp
+                                                nlohmann_json::nlohmann_json
+                                         PRIVATE pnmpc_dev_flags)
+
+pnmpc_add_example(pnmpc-sim SOURCES pnmpc_sim.cpp LIBS pnmpc_sim_dispatch)
+target_compile_definitions(pnmpc-sim PRIVATE PNMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,158 @@
+// Run metrics of a closed-loop simulation (the summary.json contract of DESIGN.md), accumulated
+// one control step at a time so that they can be checked on a synthetic log.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace pnmpc::sim {
+
+/// Per pair and step: the true geometry and the pixel errors of the three feature filters.
+struct PairRecord {
+  double fov_violation = std::numeric_limits<double>::infinity();  ///< from the true s
+  /// |pix(s_est) - pix(s_true)| [px] of the EKF fed with Sigma_M of (13), with a constant
+  /// isotropic covariance, and with the full marginal; NaN when not evaluated this step.
+  double reproj_paper = std::numeric_limits<double>::quiet_NaN();
+  double reproj_isotropic = std::numeric_limits<double>::quiet_NaN();
+  double reproj_marginal = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct StepRecord {
+  double position_error = 0.0;  ///< |p_true - p_ref| [m]
+  double solve_time_us = 0.0;
+  bool failure = false;
+  bool softened = false;
+  std::vector<PairRecord> pairs;
+};
+
+/// Mean and standard deviation (population) of the finite samples.
+struct MeanStd {
+  double mean = std::numeric_limits<double>::quiet_NaN();
+  double std = std::numeric_limits<double>::quiet_NaN();
+  long count = 0;
+};
+
+struct Percentiles {
+  double p50 = 0.0, p95 = 0.0, p99 = 0.0, max = 0.0;
+};
+
+struct PairSummary {
+  double fov_max_violation = -std::numeric_limits<double>::infinity();
+  double visible_fraction = 0.0;
+  MeanStd reproj_paper, reproj_isotropic, reproj_marginal;
+};
+
+struct Summary {
+  long steps = 0;
+  double fov_max_violation = -std::numeric_limits<double>::infinity();
+  double visible_fraction = 0.0;  ///< over steps and pairs
+  double thrust_bound_violation = 0.0;
+  double rate_bound_violation = 0.0;
+  long thrust_violation_steps = 0, rate_violation_steps = 0;
+  double position_rmse = 0.0;
+  Percentiles solve_time_us;
+  long qp_failures = 0;
+  long softened_steps = 0;
+  std::vector<PairSummary> pairs;
+};
+
+/// Nearest-rank percentile (q in [0, 1]) of v (sorted in place).
+inline double percentile(std::vector<double>& v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double r = std::ceil(q * static_cast<double>(v.size()));
+  const std::size_t k = static_cast<std::size_t>(std::clamp(r, 1.0, static_cast<double>(v.size())));
+  return v[k - 1];
+}
+
+/// Invariant: every added record has the same number of pairs.
+class MetricsAccumulator {
+ public:
+  explicit MetricsAccumulator(int num_pairs) : pairs_(num_pairs) {}
+
+  void add(const StepRecord& r) {
+    ++steps_;
+    sq_pos_ += r.position_error * r.position_error;
+    times_.push_back(r.solve_time_us);
+    failures_ += r.failure ? 1 : 0;
+    softened_ += r.softened ? 1 : 0;
+    for (std::size_t j = 0; j < pairs_.size() && j < r.pairs.size(); ++j) {
+      Acc& a = pairs_[j];
+      const PairRecord& p = r.pairs[j];
+      a.max_violation = std::max(a.max_violation, p.fov_violation);
+      a.visible += p.fov_violation <= 0.0 ? 1 : 0;
+      a.paper.add(p.reproj_paper);
+      a.iso.add(p.reproj_isotropic);
+      a.marg.add(p.reproj_marginal);
+    }
+  }
+
+  Summary summary(double thrust_violation, double rate_violation, long thrust_steps,
+                  long rate_steps) const {
+    Summary s;
+    s.steps = steps_;
+    s.thrust_bound_violation = thrust_violation;
+    s.rate_bound_violation = rate_violation;
+    s.thrust_violation_steps = thrust_steps;
+    s.rate_violation_steps = rate_steps;
+    s.position_rmse = steps_ > 0 ? std::sqrt(sq_pos_ / static_cast<double>(steps_)) : 0.0;
+    std::vector<double> t = times_;
+    s.solve_time_us.p50 = percentile(t, 0.50);
+    s.solve_time_us.p95 = percentile(t, 0.95);
+    s.solve_time_us.p99 = percentile(t, 0.99);
+    s.solve_time_us.max = t.empty() ? 0.0 : t.back();
+    s.qp_failures = failures_;
+    s.softened_steps = softened_;
+    long visible = 0;
+    for (const Acc& a : pairs_) {
+      PairSummary p;
+      p.fov_max_violation = a.max_violation;
+      p.visible_fraction = steps_ > 0 ? static_cast<double>(a.visible) / steps_ : 0.0;
+      p.reproj_paper = a.paper.result();
+      p.reproj_isotropic = a.iso.result();
+      p.reproj_marginal = a.marg.result();
+      s.fov_max_violation = std::max(s.fov_max_violation, a.max_violation);
+      visible += a.visible;
+      s.pairs.push_back(p);
+    }
+    const long denom = steps_ * static_cast<long>(pairs_.size());
+    s.visible_fraction = denom > 0 ? static_cast<double>(visible) / denom : 0.0;
+    return s;
+  }
+
+ private:
+  struct Moments {
+    double sum = 0.0, sq = 0.0;
+    long n = 0;
+    void add(double x) {
+      if (!std::isfinite(x)) return;
+      sum += x;
+      sq += x * x;
+      ++n;
+    }
+    MeanStd result() const {
+      MeanStd m;
+      m.count = n;
+      if (n > 0) {
+        m.mean = sum / n;
+        m.std = std::sqrt(std::max(0.0, sq / n - m.mean * m.mean));
+      }
+      return m;
+    }
+  };
+  struct Acc {
+    double max_violation = -std::numeric_limits<double>::infinity();
+    long visible = 0;
+    Moments paper, iso, marg;
+  };
+
+  std::vector<Acc> pairs_;
+  long steps_ = 0, failures_ = 0, softened_ = 0;
+  double sq_pos_ = 0.0;
+  std::vector<double> times_;
+};
+
+}  // namespace pnmpc::sim
