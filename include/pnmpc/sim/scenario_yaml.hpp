@@ -50,6 +50,7 @@ class Field {
   const std::string& path() const noexcept { return path_; }
   const std::string* file() const noexcept { return file_; }
   int line() const {
+    if (!node_.IsDefined()) return fallback_line_;  // a missing key: the line of its parent
     const YAML::Mark m = node_.Mark();
     return m.line >= 0 ? m.line + 1 : fallback_line_;
   }

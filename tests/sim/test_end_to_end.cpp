@@ -1,0 +1,154 @@
+// End to end: a short scenario through the simulator (in process) and through the pnmpc-sim
+// executable, checking the summary. The NMPC runs are skipped when this build has no
+// PerceptiveController (control/controller.hpp absent at configure time); the baseline runs
+// always, so the simulator itself is always exercised.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "controller_registry.hpp"
+#include "pnmpc/sim/scenario_yaml.hpp"
+#include "pnmpc/sim/simulator.hpp"
+#include "sim/sim_fixtures.hpp"
+
+namespace pnmpc::sim {
+namespace {
+
+std::unique_ptr<ControllerHandle> makeOrSkip(const Scenario& s) {
+  try {
+    return makeController(s);
+  } catch (const std::invalid_argument& e) {
+    return nullptr;
+  }
+}
+
+TEST(EndToEnd, BaselineRunProducesAConsistentSummaryAndLog) {
+  const Scenario s = parseScenario(test::baseScenarioYaml("baseline", 2.0), "e2e.yaml");
+  auto ctrl = makeController(s);
+  Simulator sim(s, *ctrl);
+  std::ostringstream csv;
+  RunOptions opt;
+  opt.progress = false;
+  opt.csv = &csv;
+  const Summary sum = sim.run(opt);
+  EXPECT_EQ(sum.steps, 1000);  // 2 s at 500 Hz
+  EXPECT_EQ(sum.qp_failures, 0);
+  EXPECT_EQ(sum.thrust_bound_violation, 0.0);
+  EXPECT_EQ(sum.rate_bound_violation, 0.0);
+  EXPECT_LT(sum.position_rmse, 0.2);
+  EXPECT_GT(sum.position_rmse, 0.0);
+  // A 0.3 m sidestep keeps both markers in view even without perception awareness.
+  EXPECT_LE(sum.fov_max_violation, 0.0);
+  EXPECT_DOUBLE_EQ(sum.visible_fraction, 1.0);
+  ASSERT_EQ(sum.pairs.size(), 2u);
+  for (const PairSummary& p : sum.pairs) {
+    EXPECT_GT(p.reproj_paper.count, 500);
+    EXPECT_GT(p.reproj_paper.mean, 0.0);
+    EXPECT_LT(p.reproj_paper.mean, 5.0);  // pixels
+    EXPECT_GT(p.reproj_isotropic.count, 500);
+    EXPECT_GT(p.reproj_marginal.count, 500);
+  }
+  // The log: a header and one row per step, all with the header's column count.
+  std::istringstream in(csv.str());
+  std::string line;
+  std::getline(in, line);
+  const auto cols = std::count(line.begin(), line.end(), ',');
+  long rows = 0;
+  while (std::getline(in, line)) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), cols);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 1000);
+  // Deterministic for a fixed seed.
+  auto ctrl2 = makeController(s);
+  Simulator sim2(s, *ctrl2);
+  opt.csv = nullptr;
+  const Summary again = sim2.run(opt);
+  EXPECT_DOUBLE_EQ(again.position_rmse, sum.position_rmse);
+  EXPECT_DOUBLE_EQ(again.pairs[1].reproj_paper.mean, sum.pairs[1].reproj_paper.mean);
+}
+
+TEST(EndToEnd, NmpcShortScenarioKeepsBothFeaturesAndTheBounds) {
+  const Scenario s = parseScenario(test::baseScenarioYaml("nmpc", 2.0), "e2e.yaml");
+  auto ctrl = makeOrSkip(s);
+  if (!ctrl) GTEST_SKIP() << "no NMPC in this build: " << supportedConfigurations();
+  Simulator sim(s, *ctrl);
+  RunOptions opt;
+  opt.progress = false;
+  const Summary sum = sim.run(opt);
+  EXPECT_EQ(sum.steps, 1000);
+  EXPECT_EQ(sum.qp_failures, 0);
+  EXPECT_LE(sum.fov_max_violation, 0.0);
+  EXPECT_EQ(sum.thrust_bound_violation, 0.0);
+  EXPECT_EQ(sum.rate_bound_violation, 0.0);
+  EXPECT_LT(sum.position_rmse, 0.3);
+  EXPECT_GT(sum.solve_time_us.p50, 0.0);
+}
+
+TEST(EndToEnd, UnsupportedConfigurationNamesWhatIsSupported) {
+  std::string yaml = test::baseScenarioYaml("nmpc", 1.0);
+  yaml.replace(yaml.find("horizon: 20"), 11, "horizon: 13");
+  const Scenario s = parseScenario(yaml, "e2e.yaml");
+  try {
+    makeController(s);
+    FAIL() << "horizon 13 accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("horizon = 13"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("supported"), std::string::npos) << msg;
+  }
+}
+
+#ifdef PNMPC_SIM_EXECUTABLE
+int runTool(const std::string& args, std::string& output) {
+  const std::string log =
+      (std::filesystem::temp_directory_path() / "pnmpc_sim_test_out.txt").string();
+  const int rc =
+      std::system((std::string(PNMPC_SIM_EXECUTABLE) + " " + args + " >" + log + " 2>&1").c_str());
+  std::ifstream f(log);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  output = ss.str();
+  return WEXITSTATUS(rc);
+}
+
+TEST(EndToEnd, CommandLineWritesTheSummaryAndRejectsBadFiles) {
+  const auto dir = std::filesystem::temp_directory_path() / "pnmpc_sim_e2e";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream(dir / "ok.yaml") << test::baseScenarioYaml("baseline", 1.0);
+    std::string bad = test::baseScenarioYaml("baseline", 1.0);
+    bad.replace(bad.find("horizon: 20"), 11, "horizon: twenty");
+    std::ofstream(dir / "bad.yaml") << bad;
+  }
+  std::string out;
+  ASSERT_EQ(
+      runTool((dir / "ok.yaml").string() + " --out " + (dir / "run").string() + " --quiet", out), 0)
+      << out;
+  EXPECT_NE(out.find("fov_max_violation"), std::string::npos) << out;
+  std::ifstream js(dir / "run" / "summary.json");
+  ASSERT_TRUE(js.good());
+  const nlohmann::json j = nlohmann::json::parse(js);
+  for (const char* key :
+       {"fov_max_violation", "visible_fraction", "thrust_bound_violation", "rate_bound_violation",
+        "position_rmse", "solve_time_us", "qp_failures", "steps", "features"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["steps"].get<long>(), 500);
+  EXPECT_EQ(j["features"].size(), 2u);
+  EXPECT_TRUE(j["features"][0]["reprojection_error_px"].contains("with_covariance"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "log.csv"));
+
+  EXPECT_EQ(runTool((dir / "bad.yaml").string() + " --out " + (dir / "run2").string(), out), 2);
+  EXPECT_NE(out.find("controller.horizon"), std::string::npos) << out;
+  EXPECT_NE(out.find("bad.yaml:"), std::string::npos) << out;
+  EXPECT_EQ(runTool("--out " + (dir / "run3").string(), out), 2);  // no scenario: usage
+  EXPECT_NE(out.find("usage"), std::string::npos) << out;
+}
+#endif
+
+}  // namespace
+}  // namespace pnmpc::sim

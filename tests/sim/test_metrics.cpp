@@ -1,0 +1,86 @@
+// Summary metrics on a synthetic log with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pnmpc/sim/metrics.hpp"
+#include "pnmpc/sim/sim_log.hpp"
+
+namespace pnmpc::sim {
+namespace {
+
+TEST(Metrics, KnownAnswersOnASyntheticLog) {
+  MetricsAccumulator acc(2);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int k = 0; k < 100; ++k) {
+    StepRecord r;
+    r.position_error = (k % 2 == 0) ? 3.0 : 4.0;  // rmse = sqrt((9 + 16) / 2)
+    r.solve_time_us = k + 1;                      // 1 .. 100
+    r.failure = k == 10 || k == 20;
+    r.softened = k == 30;
+    PairRecord a, b;
+    a.fov_violation = (k - 50) / 100.0;  // max 0.49, visible for k <= 50
+    a.reproj_paper = 1.0;
+    a.reproj_isotropic = (k % 2 == 0) ? 1.0 : 3.0;  // mean 2, std 1
+    a.reproj_marginal = nan;                        // never evaluated
+    b.fov_violation = -0.1;
+    b.reproj_paper = k < 50 ? 2.0 : nan;
+    r.pairs = {a, b};
+    acc.add(r);
+  }
+  const Summary s = acc.summary(0.25, 1.5, 3, 4);
+  EXPECT_EQ(s.steps, 100);
+  EXPECT_NEAR(s.position_rmse, std::sqrt(12.5), 1e-12);
+  EXPECT_DOUBLE_EQ(s.solve_time_us.p50, 50.0);
+  EXPECT_DOUBLE_EQ(s.solve_time_us.p95, 95.0);
+  EXPECT_DOUBLE_EQ(s.solve_time_us.p99, 99.0);
+  EXPECT_DOUBLE_EQ(s.solve_time_us.max, 100.0);
+  EXPECT_EQ(s.qp_failures, 2);
+  EXPECT_EQ(s.softened_steps, 1);
+  EXPECT_DOUBLE_EQ(s.thrust_bound_violation, 0.25);
+  EXPECT_DOUBLE_EQ(s.rate_bound_violation, 1.5);
+  EXPECT_NEAR(s.fov_max_violation, 0.49, 1e-12);
+  ASSERT_EQ(s.pairs.size(), 2u);
+  EXPECT_NEAR(s.pairs[0].visible_fraction, 0.51, 1e-12);
+  EXPECT_NEAR(s.pairs[1].visible_fraction, 1.0, 1e-12);
+  EXPECT_NEAR(s.visible_fraction, 0.755, 1e-12);
+  EXPECT_NEAR(s.pairs[0].reproj_isotropic.mean, 2.0, 1e-12);
+  EXPECT_NEAR(s.pairs[0].reproj_isotropic.std, 1.0, 1e-12);
+  EXPECT_EQ(s.pairs[0].reproj_marginal.count, 0);
+  EXPECT_TRUE(std::isnan(s.pairs[0].reproj_marginal.mean));
+  EXPECT_EQ(s.pairs[1].reproj_paper.count, 50);
+  EXPECT_NEAR(s.pairs[1].reproj_paper.mean, 2.0, 1e-12);
+
+  const nlohmann::json j = summaryJson(s);
+  for (const char* key :
+       {"fov_max_violation", "visible_fraction", "thrust_bound_violation", "rate_bound_violation",
+        "position_rmse", "solve_time_us", "qp_failures", "steps", "features"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_DOUBLE_EQ(j["solve_time_us"]["p95"].get<double>(), 95.0);
+  EXPECT_TRUE(j["features"][0]["reprojection_error_px"]["full_marginal"]["mean"].is_null());
+  EXPECT_DOUBLE_EQ(j["features"][0]["reprojection_error_px"]["isotropic"]["std"].get<double>(),
+                   1.0);
+}
+
+TEST(Metrics, FeatureBehindTheCameraIsAnInfiniteViolation) {
+  MetricsAccumulator acc(1);
+  StepRecord r;
+  r.pairs.resize(1);  // default: +inf violation
+  acc.add(r);
+  const Summary s = acc.summary(0, 0, 0, 0);
+  EXPECT_TRUE(std::isinf(s.fov_max_violation));
+  EXPECT_DOUBLE_EQ(s.visible_fraction, 0.0);
+  EXPECT_TRUE(summaryJson(s)["fov_max_violation"].is_null());
+}
+
+TEST(Metrics, PercentileIsNearestRank) {
+  std::vector<double> v = {5, 1, 4, 2, 3};
+  EXPECT_DOUBLE_EQ(percentile(v, 0.5), 3.0);
+  EXPECT_DOUBLE_EQ(percentile(v, 1.0), 5.0);
+  EXPECT_DOUBLE_EQ(percentile(v, 0.0), 1.0);
+  std::vector<double> e;
+  EXPECT_DOUBLE_EQ(percentile(e, 0.5), 0.0);
+}
+
+}  // namespace
+}  // namespace pnmpc::sim
