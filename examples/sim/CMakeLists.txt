@@ -18,11 +18,18 @@ if(PNMPC_SIM_MOTOR_RATES)
   list(APPEND rates true)
 endif()
 
+set(have_controller OFF)
+if(EXISTS ${PROJECT_SOURCE_DIR}/include/pnmpc/control/controller.hpp
+   AND EXISTS ${PROJECT_SOURCE_DIR}/include/pnmpc/core/rti.hpp)
+  set(have_controller ON)
+endif()
+option(PNMPC_SIM_NMPC "Compile the NMPC configurations into pnmpc-sim; build the quad and hexa examples"
+       ${have_controller})
+
 set(decls "")
 set(entries "")
 set(generated "")
-if(EXISTS ${PROJECT_SOURCE_DIR}/include/pnmpc/control/controller.hpp
-   AND EXISTS ${PROJECT_SOURCE_DIR}/include/pnmpc/core/rti.hpp)
+if(PNMPC_SIM_NMPC)
   foreach(R IN LISTS PNMPC_SIM_ROTORS)
     foreach(P IN LISTS PNMPC_SIM_PAIRS)
       foreach(H IN LISTS PNMPC_SIM_HORIZONS)
@@ -43,7 +50,7 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/include/pnmpc/control/controller.hpp
     endforeach()
   endforeach()
 else()
-  message(STATUS "pnmpc-sim: control/controller.hpp or core/rti.hpp missing: baseline only")
+  message(STATUS "pnmpc-sim: PNMPC_SIM_NMPC is off: baseline controller only")
 endif()
 set(PNMPC_SIM_DECLARATIONS "${decls}")
 set(PNMPC_SIM_ENTRIES "${entries}")

@@ -1,0 +1,3 @@
+if(PNMPC_SIM_NMPC)
+  pnmpc_add_example(pnmpc-quad-controller SOURCES quad_controller.cpp)
+endif()
