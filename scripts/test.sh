@@ -8,7 +8,7 @@ jobs=$(nproc)
 # pnmpc-sim is compiled for the configurations its scenarios and tests use (a plain build
 # compiles all 18 of DESIGN.md): every configuration costs over a minute of compilation.
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DPNMPC_WERROR=ON "-DPNMPC_SIM_ROTORS=4;6" \
-  "-DPNMPC_SIM_PAIRS=1;2;3" "-DPNMPC_SIM_HORIZONS=20"
+  "-DPNMPC_SIM_PAIRS=2;3" "-DPNMPC_SIM_HORIZONS=20"
 cmake --build build-test -j"$jobs"
 bash scripts/check-format.sh
 cd build-test

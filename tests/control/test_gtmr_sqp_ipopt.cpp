@@ -24,8 +24,7 @@ struct Case {
 
 TEST(GtmrSqpVsIpopt, QuadTwoPairsSameSolution) {
   const Gtmr<4> quad(presets::quadrotorX());
-  const Ocp ocp(quad, 0.1, 1, GtmrWeights{}, {test::frontCamera(), test::downCamera()},
-                {{0}, {1}});
+  const Ocp ocp(quad, 0.1, 1, GtmrWeights{}, {test::frontCamera(), test::downCamera()}, {{0}, {1}});
   const Eigen::Vector3d wall(6.0, 0.0, 1.0), ground(0.0, 0.0, 0.0);
   const Case cases[] = {
       {"hover-small-step", {0, 0, 1}, {0, 0, 0}, {0, 0, 0}, {0.3, 0.1, 1.0}},

@@ -42,8 +42,8 @@ TEST(So3, RightJacobianInverseMatchesCentralDifferences) {
     const double h = 1e-7;
     for (int j = 0; j < 3; ++j) {
       const Eigen::Vector3d d = h * Eigen::Vector3d::Unit(j);
-      J_fd.col(j) = (quatLog(quatMultiply(q, quatExp(d))) - quatLog(quatMultiply(q, quatExp(-d)))) /
-                    (2 * h);
+      J_fd.col(j) =
+          (quatLog(quatMultiply(q, quatExp(d))) - quatLog(quatMultiply(q, quatExp(-d)))) / (2 * h);
     }
     if (angle < 3.14) {  // at pi the shortest Log jumps, FD across it is meaningless
       EXPECT_LT((J - J_fd).cwiseAbs().maxCoeff(), 1e-6) << angle;

@@ -64,9 +64,9 @@ class PerceptiveController {
 
   struct Config {
     GtmrParameters vehicle;
-    double dt = 0.05;             ///< shooting interval [s]
-    int substeps = 1;             ///< RK4 steps per interval
-    double sample_time = 0.002;   ///< period of the feedback calls [s] (500 Hz)
+    double dt = 0.05;            ///< shooting interval [s]
+    int substeps = 1;            ///< RK4 steps per interval
+    double sample_time = 0.002;  ///< period of the feedback calls [s] (500 Hz)
     GtmrWeights weights;
     std::vector<CameraConfig> cameras;
     std::vector<PairConfig> pairs;
@@ -76,7 +76,7 @@ class PerceptiveController {
     /// replayed: u_0 steers the thrusts towards the level-hover thrusts instead.
     int max_plan_replay_steps = 10;
     double hover_fallback_time_constant = 0.1;  ///< [s] of that steering
-    RtiSettings rti;                 ///< advanced: shift strategy, QP start, softening penalty
+    RtiSettings rti;  ///< advanced: shift strategy, QP start, softening penalty
   };
 
   /// Invariant: model_, ocp_ and rti_ refer to each other and to nothing else; params_ holds

@@ -173,7 +173,7 @@ class RtiSolver {
         // The dual active-set method is primal feasible only at its end: a capped iterate that
         // violates rows is not applied.
         return out.primal_violation <= kCappedIterateTolerance ? Status::QpIterationLimit
-                                                                : Status::QpIterationRejected;
+                                                               : Status::QpIterationRejected;
       case qp::QpStatus::Infeasible:
         return Status::QpInfeasible;
       default:

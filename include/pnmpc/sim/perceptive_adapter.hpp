@@ -2,6 +2,8 @@
 // the bridge between the run-time-sized simulator and the fixed-size controller.
 #pragma once
 
+#include <algorithm>
+
 #include <chrono>
 #include <memory>
 #include <stdexcept>
@@ -20,6 +22,7 @@ typename Controller::Config controllerConfig(const Scenario& s) {
   c.vehicle = s.vehicle;
   c.dt = s.controller.dt;
   c.substeps = s.controller.substeps;
+  c.sample_time = std::min(1.0 / s.controller.rate, s.controller.dt);
   c.weights = s.controller.weights;
   for (const SimCamera& cam : s.cameras) c.cameras.push_back(cam.config);
   for (const SimPair& p : s.pairs) {
