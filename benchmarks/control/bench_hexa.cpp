@@ -22,5 +22,7 @@ void BM_HexaThreePairs(benchmark::State& state) {
 
 using namespace pnmpc::bench;
 
-PNMPC_LOOP_BENCHMARK(BM_HexaThreePairs<10>);
-PNMPC_LOOP_BENCHMARK(BM_HexaThreePairs<20>);
+void BM_HexaThreePairs_10(benchmark::State& s) { BM_HexaThreePairs<10>(s); }
+PNMPC_LOOP_BENCHMARK(BM_HexaThreePairs_10);
+void BM_HexaThreePairs_20(benchmark::State& s) { BM_HexaThreePairs<20>(s); }
+PNMPC_LOOP_BENCHMARK(BM_HexaThreePairs_20);

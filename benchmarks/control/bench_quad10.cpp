@@ -3,5 +3,7 @@
 
 using namespace pnmpc::bench;
 
-PNMPC_LOOP_BENCHMARK(BM_QuadPairs<1, 10>);
-PNMPC_LOOP_BENCHMARK(BM_QuadPairs<2, 10>);
+void BM_QuadPairs_1_10(benchmark::State& s) { BM_QuadPairs<1, 10>(s); }
+PNMPC_LOOP_BENCHMARK(BM_QuadPairs_1_10);
+void BM_QuadPairs_2_10(benchmark::State& s) { BM_QuadPairs<2, 10>(s); }
+PNMPC_LOOP_BENCHMARK(BM_QuadPairs_2_10);
