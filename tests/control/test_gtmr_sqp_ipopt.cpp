@@ -3,6 +3,7 @@
 // hard FoV rows active in some of them.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 
 #include "control/control_fixtures.hpp"
@@ -22,10 +23,11 @@ struct Case {
   Eigen::Vector3d p0, v0, theta0, p_ref;
 };
 
-// Disabled: the SQP converges, but Ipopt (3.11.9, L-BFGS Hessian, tol 1e-11) stops at its
-// 5000-iteration cap on the first case (weights from 30 down to 1e-4 make the limited-memory
-// Hessian poor); an exact Gauss-Newton Hessian for Ipopt is the next step (docs/roadmap.md).
-TEST(GtmrSqpVsIpopt, DISABLED_QuadTwoPairsSameSolution) {
+// Ipopt uses the exact Gauss-Newton Hessian of the single-shooting objective and unrelaxed bounds
+// (the defaults of SingleShootingNlp) and converges to tol 1e-11 in under 100 iterations; with
+// its limited-memory Hessian it hits the 5000-iteration cap on every case (the weights range
+// from 30 down to 1e-4).
+TEST(GtmrSqpVsIpopt, QuadTwoPairsSameSolution) {
   const Gtmr<4> quad(presets::quadrotorX());
   const Ocp ocp(quad, 0.1, 1, GtmrWeights{}, {test::frontCamera(), test::downCamera()}, {{0}, {1}});
   const Eigen::Vector3d wall(6.0, 0.0, 1.0), ground(0.0, 0.0, 0.0);
@@ -56,7 +58,10 @@ TEST(GtmrSqpVsIpopt, DISABLED_QuadTwoPairsSameSolution) {
     sqp.setTrajectory(nlp->rollout(u_start), us);
     ASSERT_EQ(sqp.solve(x0), SqpStatus::Converged)
         << sqp.info().iterations << " its, stationarity " << sqp.info().stationarity;
+    const auto t0 = std::chrono::steady_clock::now();
     const Ipopt::ApplicationReturnStatus ist = nlp->solve(nlp);
+    const double ipopt_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     ASSERT_TRUE(ist == Ipopt::Solve_Succeeded || ist == Ipopt::Solved_To_Acceptable_Level)
         << "Ipopt status " << ist;
     Eigen::VectorXd u_sqp(kN * 4);
@@ -68,8 +73,11 @@ TEST(GtmrSqpVsIpopt, DISABLED_QuadTwoPairsSameSolution) {
     // FoV rows at a bound at the optimum (the thrust rows are never active in these cases).
     const int active = nlp->active_rows_;
     if (active > 0) ++cases_with_active_fov;
-    std::printf("%s: SQP %d its f %.10g; Ipopt f %.10g; rel df %.1e, du %.1e; %d rows active\n",
-                cs.name, sqp.info().iterations, sqp.info().objective, nlp->f_opt_, df, du, active);
+    std::printf(
+        "%s: SQP %d its f %.10g; Ipopt %d its %.2f s f %.10g; rel df %.1e, du %.1e; %d rows "
+        "active\n",
+        cs.name, sqp.info().iterations, sqp.info().objective, nlp->iterations_, ipopt_s,
+        nlp->f_opt_, df, du, active);
   }
   EXPECT_GE(cases_with_active_fov, 1);
 }

@@ -73,8 +73,10 @@ TEST(CoreSqpVsIpopt, SameSolutionFromSeveralStartingPoints) {
       EXPECT_LT(du, 1e-5);
       EXPECT_LT(dx, 1e-5);
       std::printf(
-          "%s start %zu: SQP %d its, f %.10f; Ipopt f %.10f; rel df %.1e, du %.1e, dx %.1e\n",
-          sc.name, s, sqp.info().iterations, sqp.info().objective, nlp->f_opt_, df, du, dx);
+          "%s start %zu: SQP %d its, f %.10f; Ipopt %d its, f %.10f; rel df %.1e, du %.1e, dx "
+          "%.1e\n",
+          sc.name, s, sqp.info().iterations, sqp.info().objective, nlp->iterations_, nlp->f_opt_,
+          df, du, dx);
     }
   }
 }

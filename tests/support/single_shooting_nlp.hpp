@@ -1,12 +1,22 @@
 // An Ipopt TNLP of any core Problem (core/ocp.hpp) in single-shooting form: the inputs are the
 // variables, the states follow from x0 by the same RK4, so once the SQP's shooting gaps close
 // both solvers face the very same discretised NLP (same cost, rows and bounds). Ipopt gets exact
-// first derivatives from forward tangent sensitivities computed here, independently of the
-// core's condensing, and a limited-memory Hessian. Rows of c_0 that do not depend on u_0 are
-// fixed by x0 and left out, as the core does. Test-only code: it allocates freely.
+// first derivatives from forward tangent sensitivities S_k = d x_k / d u computed here,
+// independently of the core's condensing. Rows of c_0 that do not depend on u_0 are fixed by x0
+// and left out, as the core does. Test-only code: it allocates freely.
+//
+// Hessian (HessianMode): by default the Gauss-Newton Hessian of the objective
+// f = sum_k 0.5 r_k' W_k r_k (stages and terminal), obj_factor * sum_k J_k' W_k J_k with
+// J_k = d r_k / d u from the same sensitivities, as a dense lower triangle. The residual
+// curvature and the constraint curvature (the lambda terms) are deliberately left out: the
+// model Hessian only changes the path, not the KKT conditions, so Ipopt converges to the same
+// KKT points (linearly rather than quadratically where the residuals or the active rows'
+// multipliers are not small), and the core's SQP uses the same Gauss-Newton model. Ipopt's
+// limited-memory quasi-Newton Hessian remains selectable (HessianMode::LimitedMemory).
 #pragma once
 
 #include <IpIpoptApplication.hpp>
+#include <IpIpoptData.hpp>
 #include <IpTNLP.hpp>
 
 #include <Eigen/Dense>
@@ -18,6 +28,8 @@
 #include "pnmpc/core/ocp.hpp"
 
 namespace pnmpc::test {
+
+enum class HessianMode { GaussNewton, LimitedMemory };
 
 template <class Problem>
 class SingleShootingNlp : public Ipopt::TNLP {
@@ -35,8 +47,9 @@ class SingleShootingNlp : public Ipopt::TNLP {
   using Mat = Eigen::Matrix<double, R, C>;
 
   SingleShootingNlp(const Problem& prob, std::vector<Param> params, const State& x0,
-                    const Eigen::VectorXd& u_start)
-      : prob_(prob),
+                    const Eigen::VectorXd& u_start, HessianMode hessian = HessianMode::GaussNewton)
+      : hessian_(hessian),
+        prob_(prob),
         ps_(std::move(params)),
         x0_(x0),
         u_start_(u_start),
@@ -59,8 +72,14 @@ class SingleShootingNlp : public Ipopt::TNLP {
     app->Options()->SetIntegerValue("max_iter", 5000);
     app->Options()->SetIntegerValue("print_level", 0);
     app->Options()->SetStringValue("sb", "yes");
-    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    app->Options()->SetStringValue(
+        "hessian_approximation", hessian_ == HessianMode::GaussNewton ? "exact" : "limited-memory");
     app->Options()->SetStringValue("nlp_scaling_method", "none");
+    // Solve the NLP as stated: no relaxation of the bounds (by default Ipopt relaxes every bound
+    // by 1e-8 relative, which lowers the objective by ~ multiplier x 1e-8 per active row), and
+    // no early stop at the acceptable level (1e-6) instead of tol.
+    app->Options()->SetNumericValue("bound_relax_factor", 0.0);
+    app->Options()->SetIntegerValue("acceptable_iter", 0);
     if (app->Initialize() != Ipopt::Solve_Succeeded) return Ipopt::Internal_Error;
     return app->OptimizeTNLP(self);
   }
@@ -78,7 +97,7 @@ class SingleShootingNlp : public Ipopt::TNLP {
     n = kNv;
     m = rows_;
     nnz_jac = kNv * rows_;
-    nnz_h = 0;
+    nnz_h = hessian_ == HessianMode::GaussNewton ? kNv * (kNv + 1) / 2 : 0;
     style = C_STYLE;
     return true;
   }
@@ -134,11 +153,34 @@ class SingleShootingNlp : public Ipopt::TNLP {
       for (int j = 0; j < kNv; ++j) values[i * kNv + j] = jac_(i, j);
     return true;
   }
+  /// Gauss-Newton Hessian of the Lagrangian: obj_factor * sum_k J_k' W_k J_k, dense lower
+  /// triangle row by row; the multipliers are ignored (see the header comment).
+  bool eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index,
+              const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* iRow, Ipopt::Index* jCol,
+              Ipopt::Number* values) override {
+    if (hessian_ != HessianMode::GaussNewton) return false;
+    int idx = 0;
+    if (values == nullptr) {
+      for (int i = 0; i < kNv; ++i)
+        for (int j = 0; j <= i; ++j) {
+          iRow[idx] = i;
+          jCol[idx] = j;
+          ++idx;
+        }
+      return true;
+    }
+    evaluate(x);
+    for (int i = 0; i < kNv; ++i)
+      for (int j = 0; j <= i; ++j) values[idx++] = obj_factor * hess_(i, j);
+    return true;
+  }
   void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index, const Ipopt::Number* x,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
                          const Ipopt::Number* g, const Ipopt::Number*, Ipopt::Number obj,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+                         const Ipopt::IpoptData* ip_data,
+                         Ipopt::IpoptCalculatedQuantities*) override {
     status_ = status;
+    iterations_ = ip_data != nullptr ? ip_data->iter_count() : -1;
     u_opt_ = Eigen::Map<const Eigen::VectorXd>(x, kNv);
     f_opt_ = obj;
     evaluate(x);
@@ -151,15 +193,19 @@ class SingleShootingNlp : public Ipopt::TNLP {
   Eigen::VectorXd u_opt_;
   double f_opt_ = 0.0;
   int active_rows_ = 0;  ///< general rows at a bound at Ipopt's solution
+  int iterations_ = -1;  ///< Ipopt iterations of the last solve
 
  private:
-  // Forward simulation with tangent sensitivities S_k = d x_k / d u (kNdx x kNv).
+  // Forward simulation with tangent sensitivities S_k = d x_k / d u (kNdx x kNv); with the
+  // Gauss-Newton mode also the Hessian sum_k J_k' W_k J_k.
   void evaluate(const double* u) {
+    const bool gn = hessian_ == HessianMode::GaussNewton;
     std::vector<State> xs(kN + 1);
     xs[0] = x0_;
     Eigen::MatrixXd S = Eigen::MatrixXd::Zero(kNdx, kNv);
     f_ = 0.0;
     grad_.setZero(kNv);
+    if (gn) hess_.setZero(kNv, kNv);
     c_.setZero(rows_);
     lo_.setZero(rows_);
     hi_.setZero(rows_);
@@ -176,6 +222,7 @@ class SingleShootingNlp : public Ipopt::TNLP {
       Eigen::MatrixXd J = Jx * S;
       J.middleCols(k * kNu, kNu) += Ju;
       grad_ += J.transpose() * (w.asDiagonal() * r);
+      if (gn) hess_.noalias() += J.transpose() * w.asDiagonal() * J;
       Vec<kNc> c, lo, hi;
       Mat<kNc, kNdx> Cx;
       Mat<kNc, kNu> Cu;
@@ -202,7 +249,9 @@ class SingleShootingNlp : public Ipopt::TNLP {
     prob_.terminalResidual(xs[kN], ps_[kN], r, Jx);
     prob_.terminalWeights(w);
     f_ += 0.5 * r.dot(w.asDiagonal() * r);
-    grad_ += (Jx * S).transpose() * (w.asDiagonal() * r);
+    const Eigen::MatrixXd JN = Jx * S;
+    grad_ += JN.transpose() * (w.asDiagonal() * r);
+    if (gn) hess_.noalias() += JN.transpose() * w.asDiagonal() * JN;
     Vec<kNcN> c, lo, hi;
     Mat<kNcN, kNdx> Cx;
     prob_.terminalConstraints(xs[kN], ps_[kN], c, lo, hi, Cx);
@@ -212,6 +261,7 @@ class SingleShootingNlp : public Ipopt::TNLP {
     jac_.middleRows(row, kNcN) = Cx * S;
   }
 
+  HessianMode hessian_;
   const Problem& prob_;
   std::vector<Param> ps_;
   State x0_;
@@ -221,7 +271,7 @@ class SingleShootingNlp : public Ipopt::TNLP {
   int rows_ = 0;
   double f_ = 0.0;
   Eigen::VectorXd grad_, c_, lo_, hi_;
-  Eigen::MatrixXd jac_;
+  Eigen::MatrixXd jac_, hess_;
 };
 
 }  // namespace pnmpc::test
