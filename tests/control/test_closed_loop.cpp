@@ -2,9 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
 
 #include "control/control_fixtures.hpp"
 #include "pnmpc/control/controller.hpp"
+#include "pnmpc/core/qp/active_set.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace pnmpc {
@@ -14,38 +18,55 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 struct LoopResult {
   Eigen::Vector3d final_position;
+  double final_yaw = 0.0;
+  double final_speed = 0.0;
   double worst_fov[2] = {-1e9, -1e9};  // true max(|x/z| - tan a_h, |y/z| - tan a_v) per pair
   double worst_thrust_excess = -1e9;   // max(gamma - gamma_max, gamma_min - gamma)
   double worst_rate_excess = -1e9;     // max(u - u_max, u_min - u)
   int failures = 0;                    // steps without a new plan
+  int softened = 0;                    // steps whose FoV rows had to be relaxed
 };
+
+constexpr double kMargin = 0.05;  // [rad] FoV safety margin of the controller's cameras
+const Eigen::Vector3d kWall(6.0, 0.0, 1.0), kGround(0.0, 0.0, 0.0), kTarget(2.0, 0.0, 1.0);
+
+std::vector<CameraConfig> cameras(double margin) {
+  std::vector<CameraConfig> c = {test::frontCamera(), test::downCamera()};
+  for (CameraConfig& cam : c) cam.fov_margin = margin;
+  return c;
+}
 
 // Quad with a front and a down camera; wall marker ahead, ground marker below the start; the
 // reference hovers 2 m ahead, where the down camera cannot see the ground marker at 1 m.
+// Intervals of 0.1 s (2 s horizon): with 1 s the plans cannot see far enough to stop along the
+// visibility boundary (docs/control.md).
 LoopResult runHoverToHover(bool fov_rows) {
   using C = PerceptiveController<4, 2, 20>;
   C::Config cfg;
   cfg.vehicle = presets::quadrotorX();
-  cfg.dt = 0.05;
-  cfg.cameras = {test::frontCamera(), test::downCamera()};
+  cfg.dt = 0.1;
+  cfg.cameras = cameras(kMargin);
   cfg.pairs = {{0, fov_rows}, {1, fov_rows}};
   C ctrl(cfg);
+  const std::vector<CameraConfig> true_cameras = cameras(0.0);
+  const FieldOfView true_fov[2] = {Camera(true_cameras[0]).fov(), Camera(true_cameras[1]).fov()};
   const Gtmr<4>& model = ctrl.model();
   Gtmr<4>::Thrusts g;
   model.hoverThrusts(quatIdentity(), g);
   C::State x = Gtmr<4>::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
   ctrl.reset(x);
   ReferencePoint ref;
-  ref.p = Eigen::Vector3d(2.0, 0.0, 1.0);
+  ref.p = kTarget;
   for (int k = 0; k <= C::kHorizon; ++k) ctrl.setReference(k, ref);
-  const Eigen::Vector3d markers[2] = {Eigen::Vector3d(6.0, 0.0, 1.0), Eigen::Vector3d::Zero()};
+  const Eigen::Vector3d markers[2] = {kWall, kGround};
   for (int j = 0; j < 2; ++j) ctrl.setFeatureWorld(j, markers[j]);
   const Rk4<Gtmr<4>> plant(model, 0.002, 1);
   const auto& lim = model.parameters().limits;
   LoopResult res;
-  for (int step = 0; step < 3000; ++step) {  // 6 s at 500 Hz
+  for (int step = 0; step < 5000; ++step) {  // 10 s at 500 Hz
     const Status s = ctrl.step(x);
     if (!planUpdated(s)) ++res.failures;
+    if (ctrl.info().softened) ++res.softened;
     const C::Input u = ctrl.command();
     for (int i = 0; i < 4; ++i) {
       double lo, hi, dlo, dhi;
@@ -59,7 +80,7 @@ LoopResult runHoverToHover(bool fov_rows) {
     for (int j = 0; j < 2; ++j) {
       const Eigen::Vector3d s_true =
           featureInCamera(ctrl.ocp().pairExtrinsics(j), x.segment<3>(0), R, markers[j]);
-      res.worst_fov[j] = std::max(res.worst_fov[j], ctrl.ocp().pairFov(j).violation(s_true));
+      res.worst_fov[j] = std::max(res.worst_fov[j], true_fov[j].violation(s_true));
     }
     for (int i = 0; i < 4; ++i) {
       const double gi = x(Gtmr<4>::kG + i);
@@ -68,34 +89,84 @@ LoopResult runHoverToHover(bool fov_rows) {
     }
   }
   res.final_position = x.segment<3>(0);
+  res.final_yaw = quatLog(x.segment<4>(Gtmr<4>::kQ)).z();
+  res.final_speed = x.segment<3>(Gtmr<4>::kV).norm();
   return res;
 }
 
-// Disabled: this is the acceptance test of issue 5 and it fails today. After about 1 s, with the
-// FoV rows of many nodes active, the hot-started QP needs more than its 200 working-set changes;
-// the capped iterate is now rejected (QpIterationRejected) instead of applied, but the loop still
-// loses the ground marker. docs/roadmap.md has the trace and the next steps.
-TEST(ClosedLoop, DISABLED_QuadKeepsBothFeaturesVisibleOnAnInfeasibleHoverToHover) {
+struct Hover {
+  Eigen::Vector3d p;
+  double yaw = 0.0;
+  double cost = std::numeric_limits<double>::infinity();
+};
+
+// The nearest hover to the reference that keeps both markers inside the controller's (margin-
+// tightened) FoVs, in the controller's own cost: min 30 |p - p_r|^2 + yaw^2 over level hovers.
+// For a fixed yaw the FoV rows are linear in p, so each yaw is a 3-variable QP (solved by the
+// certified QP solver); the yaw is scanned on a 0.05 degree grid on the side of y_side.
+Hover nearestVisibleHover(double y_side) {
+  const GtmrWeights w;
+  const std::vector<CameraConfig> cams = cameras(kMargin);
+  const Eigen::Vector3d markers[2] = {kWall, kGround};
+  Hover best;
+  qp::ActiveSetQp<3, 8> qp;
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double yaw_deg = 0.0; yaw_deg <= 60.0; yaw_deg += 0.05) {
+    const double yaw = (y_side < 0 ? 1.0 : -1.0) * yaw_deg * kDeg;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    Eigen::Matrix<double, 8, 3> A;
+    Eigen::Matrix<double, 8, 1> lbA = Eigen::Matrix<double, 8, 1>::Constant(-inf), ubA;
+    for (int j = 0; j < 2; ++j) {
+      // s = M (p_M - p) - R_BC' p_BC with M = R_BC' R', linear in p.
+      const Camera cam(cams[j]);
+      const Eigen::Matrix3d M = cams[j].extrinsics.R_BC.transpose() * R.transpose();
+      const Eigen::Vector3d s0 =
+          M * markers[j] - cams[j].extrinsics.R_BC.transpose() * cams[j].extrinsics.p_BC;
+      FieldOfView::Rows r0;
+      FieldOfView::RowsJacobian J;
+      cam.fov().rows(s0, r0, &J);
+      A.middleRows<4>(4 * j) = -J * M;  // rows(s0 - M p) = r0 - J M p <= 0
+      ubA.segment<4>(4 * j) = -r0;
+    }
+    const Eigen::Matrix3d H = w.position.asDiagonal();
+    const Eigen::Vector3d h = -H * kTarget;
+    const Eigen::Vector3d lb = Eigen::Vector3d::Constant(-inf), ub = Eigen::Vector3d::Constant(inf);
+    if (qp.solve(H, h, A, lb, ub, lbA, ubA) != qp::QpStatus::Optimal) continue;
+    const Eigen::Vector3d p = qp.primal();
+    const double cost = (p - kTarget).dot(H * (p - kTarget)) + w.attitude.z() * yaw * yaw;
+    if (cost < best.cost) best = {p, yaw, cost};
+  }
+  return best;
+}
+
+TEST(ClosedLoop, QuadKeepsBothFeaturesVisibleOnAnInfeasibleHoverToHover) {
   const LoopResult r = runHoverToHover(true);
   EXPECT_LE(r.worst_fov[0], 0.0) << "front camera / wall marker";
   EXPECT_LE(r.worst_fov[1], 0.0) << "down camera / ground marker";
   EXPECT_LE(r.worst_thrust_excess, 1e-9);
   EXPECT_LE(r.worst_rate_excess, 1e-9);
   EXPECT_EQ(r.failures, 0);
-  // Nearest point to (2, 0, 1) from which the down camera still sees the marker: the visible
-  // half-plane is x <= tan(a_v) (z - 0.05) (camera 5 cm below the centre), whose projection of
-  // (2, 1) along the normal (1, -tan a_v) is (0.949, 1.631).
-  const double t = 240.0 / 400.0;
-  const double gap = 2.0 - t * (1.0 - 0.05);
-  const Eigen::Vector3d expected(2.0 - gap / (1 + t * t), 0.0, 1.0 + t * gap / (1 + t * t));
-  EXPECT_LT((r.final_position - expected).norm(), 0.1)
-      << "final " << r.final_position.transpose() << " expected " << expected.transpose();
+  EXPECT_EQ(r.softened, 0);
+  EXPECT_LT(r.final_speed, 1e-3) << "at rest after 10 s";
+  // The problem is mirror-symmetric in y: compare with the optimum on the side it chose.
+  const Hover h = nearestVisibleHover(r.final_position.y());
+  ASSERT_TRUE(std::isfinite(h.cost));
+  std::printf(
+      "final (%.3f %.3f %.3f) yaw %.2f deg; nearest visible hover (%.3f %.3f %.3f) yaw %.2f "
+      "deg; worst true FoV %.4f %.4f\n",
+      r.final_position.x(), r.final_position.y(), r.final_position.z(), r.final_yaw / kDeg, h.p.x(),
+      h.p.y(), h.p.z(), h.yaw / kDeg, r.worst_fov[0], r.worst_fov[1]);
+  EXPECT_GT((kTarget - h.p).norm(), 0.5) << "the reference itself must be invisible";
+  EXPECT_LT((r.final_position - h.p).norm(), 0.1)
+      << "final " << r.final_position.transpose() << " nearest visible hover " << h.p.transpose();
+  EXPECT_LT(std::abs(r.final_yaw - h.yaw), 3.0 * kDeg)
+      << "final yaw " << r.final_yaw / kDeg << " deg, optimum " << h.yaw / kDeg << " deg";
 }
 
 TEST(ClosedLoop, WithoutFovRowsTheSameRunLosesVisibility) {
   const LoopResult r = runHoverToHover(false);
   EXPECT_GT(r.worst_fov[1], 0.1) << "the ground marker should leave the down camera's view";
-  EXPECT_LT((r.final_position - Eigen::Vector3d(2.0, 0.0, 1.0)).norm(), 0.1);
+  EXPECT_LT((r.final_position - kTarget).norm(), 0.1);
 }
 
 TEST(ClosedLoop, TiltedHexaHoldsATiltedHoverWithThrustBoundsActive) {

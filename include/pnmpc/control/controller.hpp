@@ -76,6 +76,9 @@ class PerceptiveController {
     /// replayed: u_0 steers the thrusts towards the level-hover thrusts instead.
     int max_plan_replay_steps = 10;
     double hover_fallback_time_constant = 0.1;  ///< [s] of that steering
+    /// Terminal FoV rows at the hover attitude (Auto: when the vehicle is under-actuated);
+    /// see GtmrOcp::setTerminalHoverFov.
+    TerminalFov terminal_fov = TerminalFov::Auto;
     RtiSettings rti;  ///< advanced: shift strategy, QP start, softening penalty
   };
 
@@ -85,6 +88,8 @@ class PerceptiveController {
       : model_(config.vehicle),
         ocp_(model_, config.dt, config.substeps, config.weights, config.cameras, config.pairs),
         rti_(ocp_, makeSettings(config)) {
+    if (config.terminal_fov != TerminalFov::Auto)
+      ocp_.setTerminalHoverFov(config.terminal_fov == TerminalFov::HoverAttitude);
     for (int k = 0; k <= Horizon; ++k) setReference(k, ReferencePoint{});
     for (int j = 0; j < NumPairs; ++j) setFeatureWorld(j, Eigen::Vector3d::UnitX());
     if (config.max_plan_replay_steps < 0)

@@ -10,7 +10,8 @@
 // u - u_max(gamma) <= 0 and u - u_min(gamma) >= 0 (7f) (constant rate bounds are QP simple
 // bounds instead); per pair the four FoV rows ±x - tan(a_h) z <= 0, ±y - tan(a_v) z <= 0
 // (7g)-(7h) in the smooth multiplied form, softenable. The terminal node has the residual
-// without u, the thrust rows and the FoV rows.
+// without u, the thrust rows and the FoV rows, the latter at the hover attitude for an
+// under-actuated vehicle (setTerminalHoverFov).
 #pragma once
 
 #include <Eigen/Core>
@@ -34,14 +35,25 @@ namespace pnmpc {
 struct GtmrWeights {
   Eigen::Vector3d position = Eigen::Vector3d::Constant(30.0);
   Eigen::Vector3d attitude = Eigen::Vector3d::Constant(1.0);
-  Eigen::Vector3d velocity = Eigen::Vector3d::Constant(1.0);
+  Eigen::Vector3d velocity = Eigen::Vector3d::Constant(3.0);
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Constant(1.0);
   Eigen::Vector3d acceleration = Eigen::Vector3d::Constant(1e-4);
   Eigen::Vector3d angular_acceleration = Eigen::Vector3d::Constant(1e-4);
-  double cos_beta = 1.0;        ///< on c_beta - 1, per pair
-  double cos_beta_rate = 0.1;   ///< on c_beta_dot, per pair
-  double input = 1e-4;          ///< on u = gamma_dot
-  double terminal_scale = 1.0;  ///< W_N = terminal_scale * W (without the input block)
+  double cos_beta = 1.0;       ///< on c_beta - 1, per pair
+  double cos_beta_rate = 0.1;  ///< on c_beta_dot, per pair
+  /// On u = gamma_dot. Below ~1e-3 the condensed Hessian's conditioning (min eigenvalue =
+  /// this weight) lets consecutive RTI steps jump between bang-bang plans (docs/control.md).
+  double input = 1e-3;
+  /// W_N = terminal_scale * W (without the input block): a heavy terminal cost makes every
+  /// plan end near rest, without which FoV-constrained plans drift (docs/control.md).
+  double terminal_scale = 10.0;
+};
+
+/// Attitude at which the terminal FoV rows are evaluated.
+enum class TerminalFov {
+  Auto,           ///< HoverAttitude for allocation rank < 6, Attitude otherwise
+  HoverAttitude,  ///< the terminal heading without roll and pitch
+  Attitude,       ///< the terminal attitude itself, as at every other node
 };
 
 /// One camera-feature pair: which camera sees the feature.
@@ -102,6 +114,7 @@ class GtmrOcp {
       fov_enabled_[j] = pairs[j].fov_constraint;
     }
     active_.fill(true);
+    terminal_hover_fov_ = model.allocationRank() < 6;
     setWeights(weights);
   }
 
@@ -153,6 +166,15 @@ class GtmrOcp {
         weights_.terminal_scale * w_stage_.template segment<2>(18 + 2 * j);
   }
   bool pairActive(int j) const noexcept { return active_[j]; }
+
+  /// Terminal FoV rows at the hover attitude (the terminal heading, no roll or pitch) instead of
+  /// the terminal attitude. An under-actuated vehicle (allocation rank < 6) can only hover level;
+  /// a plan that ends where visibility needs a tilt ends in a state it cannot hold, and the next
+  /// plans run away keeping the feature at the edge (docs/control.md). With these rows every
+  /// plan ends at a position from which hovering keeps the features in view. Default: on for
+  /// rank < 6, off for fully actuated vehicles (they hover at the attitude they have).
+  void setTerminalHoverFov(bool on) noexcept { terminal_hover_fov_ = on; }
+  bool terminalHoverFov() const noexcept { return terminal_hover_fov_; }
 
   /// Output-map residual (6) and its Jacobian in the tangent space (no input block).
   void outputResidual(const State& x, const Param& p, Vec<kNo>& r,
@@ -215,9 +237,10 @@ class GtmrOcp {
   void terminalWeights(Vec<kNrN>& w) const noexcept { w = w_terminal_; }
 
   /// Thrust rows (7e) then FoV rows (7g)-(7h) of x; writes rows [0, NumRotors + 4 NumPairs).
+  /// With hover_attitude the FoV rows are those of the hover attitude at x's heading.
   template <int Rows>
   void stateRows(const State& x, const Param& p, Vec<Rows>& c, Vec<Rows>& lo, Vec<Rows>& hi,
-                 Mat<Rows, kNdx>& J, int fov_offset) const noexcept {
+                 Mat<Rows, kNdx>& J, int fov_offset, bool hover_attitude) const noexcept {
     const auto& l = model_->parameters().limits;
     for (int i = 0; i < NumRotors; ++i) {
       c(i) = x(Model::kG + i);
@@ -226,12 +249,28 @@ class GtmrOcp {
       J.row(i).setZero();
       J(i, Model::kDg + i) = 1.0;
     }
-    const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(Model::kQ));
+    Eigen::Matrix3d R = quatToRotation(x.template segment<4>(Model::kQ));
+    // Hover attitude: R_z(psi) with psi the heading of R; d psi / d theta for R <- R Exp(theta).
+    Eigen::RowVector3d J_psi = Eigen::RowVector3d::Zero();
+    if (hover_attitude) {
+      const double c0 = R(0, 0), s0 = R(1, 0), n2 = c0 * c0 + s0 * s0;
+      if (n2 > 1e-12) {
+        const Eigen::RowVector3d J_c0(0.0, -R(0, 2), R(0, 1));  // first column of R [theta]x e1
+        const Eigen::RowVector3d J_s0(0.0, -R(1, 2), R(1, 1));
+        J_psi = (c0 * J_s0 - s0 * J_c0) / n2;
+      }
+      const double psi = n2 > 1e-12 ? std::atan2(s0, c0) : 0.0;
+      R = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    }
     constexpr double kInf = std::numeric_limits<double>::infinity();
     for (int j = 0; j < NumPairs; ++j) {
       FeatureStateJacobian J_s;
       const Eigen::Vector3d s = featureInCamera(extrinsics_[j], x.template segment<3>(Model::kP), R,
                                                 p.template segment<3>(kPfeat + 6 * j), &J_s);
+      if (hover_attitude) {  // the rotation moves about z_W only, by d psi
+        const Eigen::Vector3d J_s_psi = J_s.template middleCols<3>(Model::kDth).col(2);
+        J_s.template middleCols<3>(Model::kDth).noalias() = J_s_psi * J_psi;
+      }
       const int o = fov_offset + 4 * j;
       FieldOfView::Rows rows;
       FieldOfView::RowsJacobian J_rows_s;
@@ -247,7 +286,7 @@ class GtmrOcp {
   void stageConstraints(int /*k*/, const State& x, const Input& u, const Param& p, Vec<kNc>& c,
                         Vec<kNc>& lo, Vec<kNc>& hi, Mat<kNc, kNdx>& J_c_x,
                         Mat<kNc, kNu>& J_c_u) const noexcept {
-    stateRows<kNc>(x, p, c, lo, hi, J_c_x, NumRotors + kNrate);
+    stateRows<kNc>(x, p, c, lo, hi, J_c_x, NumRotors + kNrate, false);
     J_c_u.setZero();
     if constexpr (StateDependentRates) {
       constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -274,7 +313,7 @@ class GtmrOcp {
 
   void terminalConstraints(const State& x, const Param& p, Vec<kNcN>& c, Vec<kNcN>& lo,
                            Vec<kNcN>& hi, Mat<kNcN, kNdx>& J_c_x) const noexcept {
-    stateRows<kNcN>(x, p, c, lo, hi, J_c_x, NumRotors);
+    stateRows<kNcN>(x, p, c, lo, hi, J_c_x, NumRotors, terminal_hover_fov_);
   }
 
   /// Constant rate bounds (7f) as simple bounds; gamma-dependent ones are rows.
@@ -302,6 +341,7 @@ class GtmrOcp {
   std::vector<FieldOfView> fov_;  // one per pair, filled at construction
   std::array<bool, NumPairs> fov_enabled_{};
   std::array<bool, NumPairs> active_{};
+  bool terminal_hover_fov_ = true;
 };
 
 }  // namespace pnmpc
