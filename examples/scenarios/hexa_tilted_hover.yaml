@@ -26,14 +26,14 @@ cameras:
     extrinsics:
       R_BC: [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]
       p_BC: [0.15, 0.0, 0.0]
-    fov_margin_deg: 3
+    fov_margin_deg: 7
     detector: aruco
   - name: down
     intrinsics: {fx: 400, fy: 400, cx: 320, cy: 240, width: 640, height: 480}
     extrinsics:
       R_BC: [[0, -1, 0], [-1, 0, 0], [0, 0, -1]]
       p_BC: [0.0, 0.0, -0.08]
-    fov_margin_deg: 3
+    fov_margin_deg: 7
     detector: aruco
 markers:
   - {name: wall, id: 1, size: 0.30, position: [3.0, 0.0, 1.2], normal: [-1, 0, 0]}
@@ -59,10 +59,10 @@ reference:
   type: waypoints
   waypoints:
     - {t: 2.0, position: [0.0, 0.0, 1.2], rpy_deg: [0, 0, 0]}
-    - {t: 6.0, position: [0.0, 0.0, 1.2], rpy_deg: [22, 0, 0]}
-    - {t: 12.0, position: [0.0, 0.0, 1.2], rpy_deg: [22, 0, 0]}
-    - {t: 16.0, position: [0.0, 0.0, 1.2], rpy_deg: [0, -20, 0]}
-    - {t: 21.0, position: [0.0, 0.0, 1.2], rpy_deg: [0, -20, 0]}
+    - {t: 6.0, position: [0.0, 0.0, 1.2], rpy_deg: [26, 0, 0]}
+    - {t: 12.0, position: [0.0, 0.0, 1.2], rpy_deg: [26, 0, 0]}
+    - {t: 16.0, position: [0.0, 0.0, 1.2], rpy_deg: [0, -24, 0]}
+    - {t: 21.0, position: [0.0, 0.0, 1.2], rpy_deg: [0, -24, 0]}
     - {t: 24.0, position: [0.0, 0.0, 1.2], rpy_deg: [0, 0, 0]}
 initial:
   position: [0.0, 0.0, 1.2]

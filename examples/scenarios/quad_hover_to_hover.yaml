@@ -23,7 +23,7 @@ cameras:
     extrinsics:
       R_BC: [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]
       p_BC: [0.1, 0.0, 0.0]
-    fov_margin_deg: 3
+    fov_margin_deg: 6
     rate: 30
     pixel_noise: 1.0
     detector: aruco
@@ -32,7 +32,7 @@ cameras:
     extrinsics:
       R_BC: [[0, -1, 0], [-1, 0, 0], [0, 0, -1]]
       p_BC: [0.0, 0.0, -0.05]
-    fov_margin_deg: 3
+    fov_margin_deg: 6
     rate: 30
     pixel_noise: 1.0
     detector: aruco
@@ -48,7 +48,7 @@ ekf:
 controller:
   type: nmpc
   horizon: 20
-  dt: 0.05
+  dt: 0.1
   rate: 500
   weights:
     position: [30, 30, 5]   # (x, y) tracked more tightly than z, as in the paper

@@ -50,7 +50,7 @@ ekf:
 controller:
   type: nmpc
   horizon: 20
-  dt: 0.05
+  dt: 0.1
   weights:
     position: [30, 30, 10]
 reference:
