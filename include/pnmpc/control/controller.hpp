@@ -34,8 +34,55 @@ struct ReferencePoint {
   Eigen::Vector3d omega_dot = Eigen::Vector3d::Zero();
 };
 
+/// How the command of a step was obtained when no fresh hard-constrained plan was available.
+/// The policy is the user's (Config): relax the FoV rows (exact L1, `rti.soften`), replay the
+/// last feasible plan (`max_plan_replay_steps`), then steer the thrusts to hover.
+enum class Fallback {
+  None,         ///< the hard QP was solved; the plan is new
+  SoftenedFov,  ///< the hard QP was infeasible; FoV rows relaxed (exact L1), plan new
+  PlanReplay,   ///< no new plan: the previous plan's input for this sample is replayed
+  Hover,        ///< replay exhausted: u_0 steers the thrusts to level hover
+};
+
+inline const char* toString(Fallback f) noexcept {
+  switch (f) {
+    case Fallback::None:
+      return "None";
+    case Fallback::SoftenedFov:
+      return "SoftenedFov";
+    case Fallback::PlanReplay:
+      return "PlanReplay";
+    case Fallback::Hover:
+      return "Hover";
+  }
+  return "Unknown";
+}
+
+/// Flags of the inputs the controller rejected or repaired since the previous feedback.
+enum ControllerEvent : unsigned {
+  kEventNone = 0,
+  kReferenceRejected = 1u << 0,    ///< non-finite reference or zero/far-from-unit quaternion
+  kReferenceNormalized = 1u << 1,  ///< a near-unit reference quaternion was normalised
+  kFeatureRejected = 1u << 2,      ///< non-finite feature, or behind / at the camera centre
+  kMeasurementRejected = 1u << 3,  ///< non-finite or off-manifold state (InvalidMeasurement)
+  kQpCapped = 1u << 4,             ///< the QP stopped at its iteration cap or time budget
+  kCommandClipped = 1u << 5,       ///< u_0 was clipped into the rate bounds
+  kReferenceClamped = 1u << 6,     ///< a node's reference was pulled to max_position_error
+};
+
+/// One entry of the controller's event log (steps that were not a plain Solved step).
+struct ControllerEventRecord {
+  long step = 0;
+  Status status = Status::Solved;
+  Fallback fallback = Fallback::None;
+  unsigned events = kEventNone;
+};
+
 /// Statistics of the last control step.
 struct ControllerInfo {
+  long step = 0;  ///< number of feedback calls so far
+  Fallback fallback = Fallback::None;
+  unsigned events = kEventNone;  ///< ControllerEvent flags of this step
   Status status = Status::NotPrepared;
   double prepare_time_us = 0.0;
   double feedback_time_us = 0.0;
@@ -61,6 +108,8 @@ class PerceptiveController {
   static constexpr int kHorizon = Horizon;
   static constexpr int kNumPairs = NumPairs;
   static constexpr int kNumRotors = NumRotors;
+  static constexpr double kMinFeatureDepth = 1e-3;  ///< [m] along the optical axis
+  static constexpr int kEventLogSize = 64;
 
   struct Config {
     GtmrParameters vehicle;
@@ -76,6 +125,11 @@ class PerceptiveController {
     /// replayed: u_0 steers the thrusts towards the level-hover thrusts instead.
     int max_plan_replay_steps = 10;
     double hover_fallback_time_constant = 0.1;  ///< [s] of that steering
+    /// Reference governor: a node's position reference farther than this from the planned
+    /// position is pulled to this distance along the same direction (kReferenceClamped), so
+    /// that a reference jump (10 m) produces the motion of a moderate one instead of a plan
+    /// that races off. <= 0: off.
+    double max_position_error = 1.0;
     /// Terminal FoV rows at the hover attitude (Auto: when the vehicle is under-actuated);
     /// see GtmrOcp::setTerminalHoverFov.
     TerminalFov terminal_fov = TerminalFov::Auto;
@@ -96,6 +150,9 @@ class PerceptiveController {
       throw std::invalid_argument("max_plan_replay_steps: must be >= 0");
     if (!(config.hover_fallback_time_constant > 0.0))
       throw std::invalid_argument("hover_fallback_time_constant: must be > 0");
+    if (!std::isfinite(config.max_position_error))
+      throw std::invalid_argument("max_position_error: must be finite (<= 0 disables it)");
+    max_position_error_ = config.max_position_error;
     max_plan_replay_steps_ = config.max_plan_replay_steps;
     hover_tau_ = config.hover_fallback_time_constant;
     model_.hoverThrusts(quatIdentity(), hover_thrusts_);
@@ -114,35 +171,60 @@ class PerceptiveController {
   }
 
   /// Reference of node k (0..Horizon), for the horizon that starts at the next measurement.
-  void setReference(int k, const ReferencePoint& r) noexcept {
-    if (k < 0 || k > Horizon) return;
+  /// A non-finite node, or a quaternion whose norm is not within 0.1 of 1, is rejected (the
+  /// node keeps its previous reference; kReferenceRejected); a near-unit one is normalised.
+  bool setReference(int k, const ReferencePoint& r) noexcept {
+    if (k < 0 || k > Horizon) return false;
+    const double qn = r.q.norm();
+    if (!r.p.allFinite() || !r.q.allFinite() || !r.v.allFinite() || !r.omega.allFinite() ||
+        !r.a.allFinite() || !r.omega_dot.allFinite() || !(std::abs(qn - 1.0) <= 0.1)) {
+      pending_events_ |= kReferenceRejected;
+      return false;
+    }
+    if (std::abs(qn - 1.0) > 1e-9) pending_events_ |= kReferenceNormalized;
     Param& p = params_[k];
     p.template segment<3>(Ocp::kPp) = r.p;
-    p.template segment<4>(Ocp::kPq) = r.q;
+    p.template segment<4>(Ocp::kPq) = r.q / qn;
     p.template segment<3>(Ocp::kPv) = r.v;
     p.template segment<3>(Ocp::kPw) = r.omega;
     p.template segment<3>(Ocp::kPa) = r.a;
     p.template segment<3>(Ocp::kPwd) = r.omega_dot;
+    return true;
   }
 
   /// World position (and velocity, for a moving target) of the feature of pair j; node k
   /// predicts it at p + v k dt.
-  void setFeatureWorld(int j, const Eigen::Vector3d& p_world,
+  /// A non-finite position or velocity is rejected (kFeatureRejected; the previous one stays).
+  bool setFeatureWorld(int j, const Eigen::Vector3d& p_world,
                        const Eigen::Vector3d& v_world = Eigen::Vector3d::Zero()) noexcept {
-    if (j < 0 || j >= NumPairs) return;
+    if (j < 0 || j >= NumPairs) return false;
+    if (!p_world.allFinite() || !v_world.allFinite()) {
+      pending_events_ |= kFeatureRejected;
+      return false;
+    }
     feature_p_[j] = p_world;
     feature_v_[j] = v_world;
+    return true;
   }
 
   /// The feature of pair j from its camera-frame estimate s (the EKF's state), turned into a
   /// world position with the vehicle pose x and the camera extrinsics.
-  void setFeatureFromCamera(int j, const Eigen::Vector3d& s_camera, const State& x,
+  /// Rejected (kFeatureRejected) when s is not finite or not in front of the camera
+  /// (z <= kMinFeatureDepth), or when the pose in x is not usable.
+  bool setFeatureFromCamera(int j, const Eigen::Vector3d& s_camera, const State& x,
                             const Eigen::Vector3d& v_world = Eigen::Vector3d::Zero()) noexcept {
-    if (j < 0 || j >= NumPairs) return;
+    if (j < 0 || j >= NumPairs) return false;
+    const Quat q = x.template segment<4>(Model::kQ);
+    const double qn = q.norm();
+    if (!s_camera.allFinite() || !(s_camera.z() > kMinFeatureDepth) ||
+        !x.template head<7>().allFinite() || !(qn > 0.5)) {
+      pending_events_ |= kFeatureRejected;
+      return false;
+    }
     const CameraExtrinsics& e = ocp_.pairExtrinsics(j);
-    const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(Model::kQ).normalized());
-    setFeatureWorld(j, x.template segment<3>(Model::kP) + R * (e.R_BC * s_camera + e.p_BC),
-                    v_world);
+    const Eigen::Matrix3d R = quatToRotation(q / qn);
+    return setFeatureWorld(j, x.template segment<3>(Model::kP) + R * (e.R_BC * s_camera + e.p_BC),
+                           v_world);
   }
 
   /// A lost feature: its pair keeps neither FoV rows nor perception cost until re-activated.
@@ -157,6 +239,18 @@ class PerceptiveController {
         params_[k].template segment<3>(Ocp::kPfeat + 6 * j) =
             feature_p_[j] + (k * ocp_.dt()) * feature_v_[j];
         params_[k].template segment<3>(Ocp::kPfeat + 6 * j + 3) = feature_v_[j];
+      }
+      if (max_position_error_ > 0.0) {
+        const Eigen::Vector3d plan_p = rti_.states()[k].template segment<3>(Model::kP);
+        const Eigen::Vector3d e = params_[k].template segment<3>(Ocp::kPp) - plan_p;
+        const double d = e.norm();
+        if (d > max_position_error_ && plan_p.allFinite()) {
+          Param clamped = params_[k];
+          clamped.template segment<3>(Ocp::kPp) = plan_p + (max_position_error_ / d) * e;
+          pending_events_ |= kReferenceClamped;
+          rti_.setParameter(k, clamped);
+          continue;
+        }
       }
       rti_.setParameter(k, params_[k]);
     }
@@ -183,6 +277,11 @@ class PerceptiveController {
       if (xs.allFinite()) rti_.initialize(xs, Input::Zero());
     }
     info_.status = s;
+    info_.step = ++step_;
+    info_.fallback = info_.hover_fallback          ? Fallback::Hover
+                     : !planUpdated(s)             ? Fallback::PlanReplay
+                     : s == Status::SolvedSoftened ? Fallback::SoftenedFov
+                                                   : Fallback::None;
     info_.rti = ri;
     info_.prepare_time_us = ri.prepare_time_us;
     info_.feedback_time_us = ri.feedback_time_us;
@@ -190,7 +289,26 @@ class PerceptiveController {
     info_.softened = ri.softened;
     info_.slack_total = ri.slack_total;
     info_.command_clipped = clipCommand(x);
+    unsigned ev = pending_events_;
+    pending_events_ = kEventNone;
+    if (s == Status::InvalidMeasurement) ev |= kMeasurementRejected;
+    if (ri.qp_status == qp::QpStatus::IterationLimit) ev |= kQpCapped;
+    if (info_.command_clipped) ev |= kCommandClipped;
+    info_.events = ev;
+    if (s != Status::Solved || ev != kEventNone) {
+      events_[event_head_] = {step_, s, info_.fallback, ev};
+      event_head_ = (event_head_ + 1) % kEventLogSize;
+      if (event_count_ < kEventLogSize) ++event_count_;
+    }
     return s;
+  }
+
+  /// Event log: the last kEventLogSize steps that were not plain Solved steps (or had an input
+  /// rejected), oldest first (i = 0 .. eventCount() - 1). Fixed storage, no allocation.
+  int eventCount() const noexcept { return event_count_; }
+  const ControllerEventRecord& event(int i) const noexcept {
+    const int first = (event_head_ - event_count_ + kEventLogSize) % kEventLogSize;
+    return events_[(first + std::clamp(i, 0, kEventLogSize - 1)) % kEventLogSize];
   }
 
   /// prepare() then feedback(x).
@@ -259,9 +377,15 @@ class PerceptiveController {
   Input command_ = Input::Zero();
   Thrusts hover_thrusts_ = Thrusts::Zero();
   int max_plan_replay_steps_ = 10;
+  double max_position_error_ = 1.0;
   double hover_tau_ = 0.1;
   ControllerInfo info_;
   bool prepared_ = false;
+  long step_ = 0;
+  unsigned pending_events_ = kEventNone;
+  std::array<ControllerEventRecord, kEventLogSize> events_{};
+  int event_head_ = 0;
+  int event_count_ = 0;
 };
 
 }  // namespace pnmpc

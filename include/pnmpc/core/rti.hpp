@@ -159,7 +159,7 @@ class RtiSolver {
  private:
   using Clock = std::chrono::steady_clock;
 
-  static constexpr double kCappedIterateTolerance = 1e-6;
+  static constexpr double kCappedIterateTolerance = Core::kCappedIterateTolerance;
 
   static double elapsedUs(Clock::time_point t0) noexcept {
     return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();

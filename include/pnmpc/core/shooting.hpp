@@ -78,6 +78,8 @@ class Shooting {
                        kNcN = Dims::kNcN, kNv = Dims::kNv, kNg = Dims::kNg;
   static constexpr int kNs = kNc + kNcN;         ///< softenable row types
   static constexpr int kNvSoft = kNv + 2 * kNs;  ///< variables of the softened QP
+  /// A capped QP iterate violating rows by more than this (scaled) is not a usable plan.
+  static constexpr double kCappedIterateTolerance = 1e-6;
   using State = typename Dims::State;
   using Input = typename Dims::Input;
   using Tangent = typename Dims::Tangent;
@@ -201,7 +203,12 @@ class Shooting {
                                        : qp_.solve(cond_.H, h_, cond_.A, lbu_, ubu_, lbA_, ubA_);
       out.iterations = qp_.info().iterations;
     }
-    if (direct || (out.status == qp::QpStatus::Infeasible && settings_.soften && anySoftenable())) {
+    // A capped hard QP whose (dual) iterate still violates rows may be infeasible without the
+    // proof in reach of the cap: the softened QP is feasible by construction.
+    const bool capped_infeasible = out.status == qp::QpStatus::IterationLimit &&
+                                   qp_.info().primal_feasibility > kCappedIterateTolerance;
+    if (direct || ((out.status == qp::QpStatus::Infeasible || capped_infeasible) &&
+                   settings_.soften && anySoftenable())) {
       buildSoftQp();
       if (start == Start::Cold) soft_qp_.resetWorkingSet();
       out.status = soft_qp_.solve(Hs_, hs_, As_, lbs_, ubs_, lbA_, ubA_);

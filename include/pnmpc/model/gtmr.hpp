@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -249,7 +250,15 @@ class Gtmr {
     AB.template block<NumRotors, NumRotors>(kDg, kNdx).diagonal().setConstant(tau);
   }
 
-  void normalize(State& x) const noexcept { x.template segment<4>(kQ).normalize(); }
+  /// Projects the quaternion onto the unit sphere; a (near-)zero one has no projection and
+  /// becomes NaN, so that callers checking finiteness reject it.
+  void normalize(State& x) const noexcept {
+    const double n = x.template segment<4>(kQ).norm();
+    if (n > 1e-12)
+      x.template segment<4>(kQ) /= n;
+    else
+      x.template segment<4>(kQ).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
 
   /// x ⊞ dx.
   static void retract(const State& x, const Tangent& dx, State& out) noexcept {

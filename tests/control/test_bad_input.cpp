@@ -1,0 +1,385 @@
+// The bad-input catalogue (robustness issue): every case is answered by a status, a finite
+// command inside the rate bounds, and an entry in the controller's event log; nothing throws
+// (the loop API is noexcept: an exception would terminate the test binary).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include "control/control_fixtures.hpp"
+#include "pnmpc/control/controller.hpp"
+#include "pnmpc/perception/feature_ekf.hpp"
+
+namespace pnmpc {
+namespace {
+
+using C = PerceptiveController<4, 2, 20>;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+const Eigen::Vector3d kWall(6.0, 0.0, 1.0), kGround(0.0, 0.0, 0.0);
+
+C::Config config() {
+  C::Config cfg;
+  cfg.vehicle = presets::quadrotorX();
+  cfg.dt = 0.1;
+  cfg.cameras = {test::frontCamera(), test::downCamera()};
+  for (CameraConfig& c : cfg.cameras) c.fov_margin = 0.05;
+  cfg.pairs = {{0}, {1}};
+  return cfg;
+}
+
+// A controller hovering at (0, 0, 1) with both markers in view, and its plant.
+struct Loop {
+  explicit Loop(const C::Config& cfg = config()) : ctrl(cfg), plant(ctrl.model(), 0.002, 1) {
+    Gtmr<4>::Thrusts g;
+    ctrl.model().hoverThrusts(quatIdentity(), g);
+    x = Gtmr<4>::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
+    ctrl.reset(x);
+    ref.p = Eigen::Vector3d(0, 0, 1);
+    setReference(ref);
+    ctrl.setFeatureWorld(0, kWall);
+    ctrl.setFeatureWorld(1, kGround);
+  }
+  void setReference(const ReferencePoint& r) {
+    for (int k = 0; k <= C::kHorizon; ++k) ctrl.setReference(k, r);
+  }
+  // One step with the measurement `meas` (the plant integrates from the true state).
+  Status step(const C::State& meas) {
+    const Status s = ctrl.step(meas);
+    checkCommand();
+    C::State xn;
+    plant.integrate(x, ctrl.command(), xn);
+    x = xn;
+    return s;
+  }
+  Status step() { return step(x); }
+  // The command is finite and inside the rate bounds at the true thrusts.
+  void checkCommand() {
+    const C::Input& u = ctrl.command();
+    ASSERT_TRUE(u.allFinite()) << u.transpose();
+    const auto& lim = ctrl.model().parameters().limits;
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_GE(u(i), lim.rate_min[i] - 1e-9);
+      EXPECT_LE(u(i), lim.rate_max[i] + 1e-9);
+    }
+  }
+  bool logged(Status s) const {
+    for (int i = 0; i < ctrl.eventCount(); ++i)
+      if (ctrl.event(i).status == s) return true;
+    return false;
+  }
+  bool loggedEvent(unsigned flag) const {
+    for (int i = 0; i < ctrl.eventCount(); ++i)
+      if ((ctrl.event(i).events & flag) != 0) return true;
+    return false;
+  }
+  C ctrl;
+  Rk4<Gtmr<4>> plant;
+  C::State x;
+  ReferencePoint ref;
+};
+
+// ---- the measured state -------------------------------------------------------------------
+
+struct BadState {
+  const char* name;
+  std::function<void(C::State&)> corrupt;
+};
+
+class BadMeasurement : public ::testing::TestWithParam<int> {};
+
+const std::vector<BadState>& badStates() {
+  static const std::vector<BadState> cases = {
+      {"NaN position", [](C::State& x) { x(0) = kNaN; }},
+      {"Inf position", [](C::State& x) { x(2) = kInf; }},
+      {"NaN quaternion", [](C::State& x) { x(Gtmr<4>::kQ + 1) = kNaN; }},
+      {"zero quaternion", [](C::State& x) { x.segment<4>(Gtmr<4>::kQ).setZero(); }},
+      {"quaternion of norm 1.5", [](C::State& x) { x.segment<4>(Gtmr<4>::kQ) *= 1.5; }},
+      {"NaN velocity", [](C::State& x) { x(Gtmr<4>::kV) = kNaN; }},
+      {"-Inf body rate", [](C::State& x) { x(Gtmr<4>::kW + 2) = -kInf; }},
+      {"NaN thrust", [](C::State& x) { x(Gtmr<4>::kG + 3) = kNaN; }},
+  };
+  return cases;
+}
+
+TEST_P(BadMeasurement, IsRejectedWithABoundedCommandAndLogged) {
+  const BadState& c = badStates()[GetParam()];
+  SCOPED_TRACE(c.name);
+  Loop L;
+  for (int i = 0; i < 20; ++i) L.step();
+  C::State bad = L.x;
+  c.corrupt(bad);
+  EXPECT_EQ(L.step(bad), Status::InvalidMeasurement);
+  EXPECT_EQ(L.ctrl.info().fallback, Fallback::PlanReplay);
+  EXPECT_NE(L.ctrl.info().events & kMeasurementRejected, 0u);
+  EXPECT_TRUE(L.logged(Status::InvalidMeasurement));
+  // The next good measurement is used again.
+  EXPECT_EQ(L.step(), Status::Solved);
+  EXPECT_EQ(L.ctrl.info().fallback, Fallback::None);
+}
+
+INSTANTIATE_TEST_SUITE_P(Catalogue, BadMeasurement, ::testing::Range(0, 8));
+
+TEST(BadInput, NearUnitQuaternionIsProjectedNotRejected) {
+  Loop L;
+  C::State x = L.x;
+  x.segment<4>(Gtmr<4>::kQ) *= 1.001;
+  EXPECT_EQ(L.step(x), Status::Solved);
+  EXPECT_TRUE(L.ctrl.solver().info().measurement_renormalized);
+}
+
+TEST(BadInput, MeasurementsLostLongerThanTheReplayEndInTheHoverFallbackAndRecover) {
+  Loop L;
+  for (int i = 0; i < 20; ++i) L.step();
+  C::State bad = L.x;
+  bad(0) = kNaN;
+  int replay = 0, hover = 0;
+  for (int i = 0; i < 30; ++i) {
+    EXPECT_EQ(L.step(bad), Status::InvalidMeasurement);
+    if (L.ctrl.info().fallback == Fallback::PlanReplay) ++replay;
+    if (L.ctrl.info().fallback == Fallback::Hover) ++hover;
+  }
+  EXPECT_EQ(replay, 10) << "max_plan_replay_steps";
+  EXPECT_EQ(hover, 20);
+  for (int i = 0; i < 200; ++i) L.step();
+  EXPECT_EQ(L.ctrl.info().status, Status::Solved);
+  EXPECT_LT((L.x.segment<3>(0) - L.ref.p).norm(), 0.05) << "back at the reference";
+}
+
+// ---- the reference ------------------------------------------------------------------------
+
+TEST(BadInput, NonFiniteOrNonUnitReferencesAreRejectedAndTheOldOneKept) {
+  struct Case {
+    const char* name;
+    std::function<void(ReferencePoint&)> corrupt;
+  };
+  const Case cases[] = {
+      {"NaN position", [](ReferencePoint& r) { r.p.x() = kNaN; }},
+      {"Inf velocity", [](ReferencePoint& r) { r.v.y() = kInf; }},
+      {"NaN angular acceleration", [](ReferencePoint& r) { r.omega_dot.z() = kNaN; }},
+      {"zero quaternion", [](ReferencePoint& r) { r.q.setZero(); }},
+      {"quaternion of norm 2", [](ReferencePoint& r) { r.q *= 2.0; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Loop L;
+    ReferencePoint r = L.ref;
+    c.corrupt(r);
+    EXPECT_FALSE(L.ctrl.setReference(5, r));
+    EXPECT_EQ(L.step(), Status::Solved);
+    EXPECT_NE(L.ctrl.info().events & kReferenceRejected, 0u);
+    EXPECT_TRUE(L.loggedEvent(kReferenceRejected));
+    for (int i = 0; i < 100; ++i) L.step();
+    EXPECT_LT((L.x.segment<3>(0) - L.ref.p).norm(), 1e-3) << "still holding the old reference";
+  }
+}
+
+TEST(BadInput, NearUnitReferenceQuaternionIsNormalised) {
+  Loop L;
+  ReferencePoint r = L.ref;
+  r.q *= 1.05;
+  EXPECT_TRUE(L.ctrl.setReference(3, r));
+  EXPECT_EQ(L.step(), Status::Solved);
+  EXPECT_NE(L.ctrl.info().events & kReferenceNormalized, 0u);
+}
+
+TEST(BadInput, OutOfRangeIndicesAreIgnored) {
+  Loop L;
+  EXPECT_FALSE(L.ctrl.setReference(-1, L.ref));
+  EXPECT_FALSE(L.ctrl.setReference(C::kHorizon + 1, L.ref));
+  EXPECT_FALSE(L.ctrl.setFeatureWorld(2, kWall));
+  EXPECT_FALSE(L.ctrl.setFeatureWorld(-1, kWall));
+  EXPECT_FALSE(L.ctrl.setFeatureFromCamera(7, Eigen::Vector3d(0, 0, 1), L.x));
+  L.ctrl.setPairActive(9, false);
+  EXPECT_EQ(L.step(), Status::Solved);
+}
+
+// A 10 m jump: the governor (max_position_error) turns it into a moderate chase, the commands
+// stay bounded, nearly every step is planned, and the hard FoV rows keep the ground marker in
+// view. Without the governor the same run reached 11 m/s and lost the marker.
+TEST(BadInput, TenMetreReferenceJumpIsGovernedAndKeepsVisibility) {
+  C::Config cfg = config();
+  cfg.qp_max_iterations = 1000;
+  Loop L(cfg);
+  ReferencePoint r = L.ref;
+  r.p = Eigen::Vector3d(10.0, 0.0, 1.0);
+  L.setReference(r);
+  int no_plan = 0;
+  for (int i = 0; i < 1500; ++i) {
+    if (!planUpdated(L.step())) ++no_plan;
+    ASSERT_TRUE(L.x.allFinite());
+  }
+  EXPECT_LE(no_plan, 15) << "of 1500 steps";
+  EXPECT_TRUE(L.loggedEvent(kReferenceClamped));
+  const Eigen::Matrix3d R = quatToRotation(L.x.segment<4>(Gtmr<4>::kQ));
+  const Eigen::Vector3d s =
+      featureInCamera(L.ctrl.ocp().pairExtrinsics(1), L.x.segment<3>(0), R, kGround);
+  EXPECT_LE(Camera(test::downCamera()).fov().violation(s), 0.0);
+  EXPECT_LT(L.x.segment<3>(Gtmr<4>::kV).norm(), 2.0) << "a governed chase";
+}
+
+TEST(BadInput, HalfTurnYawReferenceGivesBoundedCommands) {
+  Loop L;
+  ReferencePoint r = L.ref;
+  r.q = quatExp(Eigen::Vector3d(0.0, 0.0, kPi));
+  L.setReference(r);
+  for (int i = 0; i < 1000; ++i) {
+    L.step();
+    ASSERT_TRUE(L.x.allFinite());
+  }
+  EXPECT_EQ(L.ctrl.info().fallback == Fallback::Hover, false);
+  EXPECT_LT((L.x.segment<3>(0) - L.ref.p).norm(), 0.5) << "position kept while turning";
+}
+
+// ---- features -----------------------------------------------------------------------------
+
+TEST(BadInput, NonFiniteWorldFeaturesAreRejected) {
+  Loop L;
+  EXPECT_FALSE(L.ctrl.setFeatureWorld(0, Eigen::Vector3d(kNaN, 0, 1)));
+  EXPECT_FALSE(L.ctrl.setFeatureWorld(1, kGround, Eigen::Vector3d(0, kInf, 0)));
+  EXPECT_EQ(L.step(), Status::Solved);
+  EXPECT_NE(L.ctrl.info().events & kFeatureRejected, 0u);
+  EXPECT_TRUE(L.loggedEvent(kFeatureRejected));
+}
+
+TEST(BadInput, CameraFeaturesBehindAtOrNotFiniteAreRejected) {
+  const Eigen::Vector3d cases[] = {Eigen::Vector3d(0.0, 0.0, -1.0), Eigen::Vector3d::Zero(),
+                                   Eigen::Vector3d(0.1, 0.0, 1e-6),
+                                   Eigen::Vector3d(kNaN, 0.0, 1.0)};
+  for (const Eigen::Vector3d& s : cases) {
+    SCOPED_TRACE(::testing::Message() << s.transpose());
+    Loop L;
+    EXPECT_FALSE(L.ctrl.setFeatureFromCamera(1, s, L.x));
+    EXPECT_EQ(L.step(), Status::Solved);
+    EXPECT_NE(L.ctrl.info().events & kFeatureRejected, 0u);
+  }
+  Loop L;  // a pose that cannot be used
+  C::State x = L.x;
+  x.segment<4>(Gtmr<4>::kQ).setZero();
+  EXPECT_FALSE(L.ctrl.setFeatureFromCamera(1, Eigen::Vector3d(0, 0, 0.95), x));
+}
+
+TEST(BadInput, FeatureLostForThreeSecondsThenRegained) {
+  Loop L;
+  ReferencePoint r = L.ref;
+  r.p = Eigen::Vector3d(0.3, 0.2, 1.0);
+  L.setReference(r);
+  L.ctrl.setPairActive(1, false);
+  int no_plan = 0;
+  for (int i = 0; i < 1500; ++i)
+    if (!planUpdated(L.step())) ++no_plan;
+  L.ctrl.setPairActive(1, true);
+  for (int i = 0; i < 1000; ++i)
+    if (!planUpdated(L.step())) ++no_plan;
+  EXPECT_EQ(no_plan, 0);
+  const Eigen::Matrix3d R = quatToRotation(L.x.segment<4>(Gtmr<4>::kQ));
+  const Eigen::Vector3d s =
+      featureInCamera(L.ctrl.ocp().pairExtrinsics(1), L.x.segment<3>(0), R, kGround);
+  EXPECT_LE(L.ctrl.ocp().pairFov(1).violation(s), 1e-6) << "back in the tightened FoV";
+}
+
+// An outlier detection is stopped by the feature EKF's gate before it reaches the controller.
+TEST(BadInput, OutlierDetectionIsGatedByTheFeatureEkf) {
+  FeatureEkf<> ekf;
+  const Eigen::Matrix3d Sigma = 1e-4 * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d s(0.0, 0.0, 0.95);
+  ASSERT_EQ(ekf.initialize(s, Sigma), FeatureEkfStatus::Initialized);
+  for (int i = 0; i < 5; ++i) ekf.update(s, Sigma);
+  EXPECT_EQ(ekf.update(s + Eigen::Vector3d(1.5, 0.0, 0.0), Sigma),
+            FeatureEkfStatus::RejectedOutlier);
+  Loop L;
+  EXPECT_TRUE(L.ctrl.setFeatureFromCamera(1, ekf.state().head<3>(), L.x));
+  EXPECT_EQ(L.step(), Status::Solved);
+  EXPECT_LT((ekf.state().head<3>() - s).norm(), 1e-3);
+}
+
+// ---- infeasible constraints and capped solvers --------------------------------------------
+
+TEST(BadInput, HardFovImpossibleAtTheStartIsRelaxedAndTheViolationShrinks) {
+  C::Config cfg = config();
+  cfg.qp_max_iterations = 1000;
+  Loop L(cfg);
+  L.ctrl.setFeatureWorld(1, Eigen::Vector3d(1.5, 0.0, 0.0));  // 56 deg off the down axis
+  EXPECT_EQ(L.step(), Status::SolvedSoftened);
+  EXPECT_EQ(L.ctrl.info().fallback, Fallback::SoftenedFov);
+  EXPECT_GT(L.ctrl.info().slack_total, 0.0);
+  EXPECT_TRUE(L.logged(Status::SolvedSoftened));
+  // The relaxed plans pull the marker back towards the FoV: one slack per row type is shared by
+  // all nodes (docs/core.md), so the recovery is gradual, not a minimum-time manoeuvre.
+  const Eigen::Vector3d marker(1.5, 0.0, 0.0);
+  auto violation = [&] {
+    const Eigen::Matrix3d R = quatToRotation(L.x.segment<4>(Gtmr<4>::kQ));
+    const Eigen::Vector3d s =
+        featureInCamera(L.ctrl.ocp().pairExtrinsics(1), L.x.segment<3>(0), R, marker);
+    return Camera(test::downCamera()).fov().violation(s);
+  };
+  const double v0 = violation();
+  for (int i = 0; i < 1500; ++i) L.step();
+  EXPECT_LT(violation(), 0.8 * v0) << "from " << v0;
+}
+
+TEST(BadInput, HardFovImpossibleWithoutSofteningReplaysThenHovers) {
+  C::Config cfg = config();
+  cfg.rti.soften = false;
+  Loop L(cfg);
+  L.ctrl.setFeatureWorld(1, Eigen::Vector3d(1.5, 0.0, 0.0));
+  // Infeasibility is proven, or the QP stops at its cap with a row-violating iterate.
+  const Status s = L.step();
+  EXPECT_TRUE(s == Status::QpInfeasible || s == Status::QpIterationRejected) << toString(s);
+  EXPECT_EQ(L.ctrl.info().fallback, Fallback::PlanReplay);
+  for (int i = 0; i < 20; ++i) L.step();
+  EXPECT_EQ(L.ctrl.info().fallback, Fallback::Hover);
+  EXPECT_TRUE(L.logged(s));
+  EXPECT_LT((L.x.segment<3>(0) - Eigen::Vector3d(0, 0, 1)).norm(), 0.05) << "hover-safe";
+}
+
+TEST(BadInput, QpIterationCapGivesAStatusAndABoundedCommand) {
+  C::Config cfg = config();
+  cfg.qp_max_iterations = 1;
+  Loop L(cfg);
+  ReferencePoint r = L.ref;
+  r.p = Eigen::Vector3d(1.0, 1.0, 2.0);
+  L.setReference(r);
+  bool capped = false;
+  for (int i = 0; i < 200; ++i) {
+    const Status s = L.step();
+    if (s == Status::QpIterationLimit || s == Status::QpIterationRejected) capped = true;
+    ASSERT_TRUE(L.x.allFinite());
+  }
+  EXPECT_TRUE(capped);
+  EXPECT_TRUE(L.loggedEvent(kQpCapped));
+}
+
+TEST(BadInput, QpTimeBudgetGivesAStatusAndABoundedCommand) {
+  C::Config cfg = config();
+  cfg.qp_time_budget_us = 1e-3;
+  Loop L(cfg);
+  ReferencePoint r = L.ref;
+  r.p = Eigen::Vector3d(1.0, -1.0, 1.5);
+  L.setReference(r);
+  for (int i = 0; i < 100; ++i) L.step();
+  EXPECT_TRUE(L.loggedEvent(kQpCapped));
+}
+
+TEST(BadInput, FeedbackWithoutPrepareStillWorks) {
+  Loop L;
+  EXPECT_EQ(L.ctrl.feedback(L.x), Status::Solved);
+  L.checkCommand();
+}
+
+TEST(BadInput, EventLogKeepsTheLastEntriesInOrder) {
+  Loop L;
+  C::State bad = L.x;
+  bad(0) = kNaN;
+  for (int i = 0; i < 100; ++i) L.step(bad);
+  ASSERT_EQ(L.ctrl.eventCount(), C::kEventLogSize);
+  for (int i = 1; i < L.ctrl.eventCount(); ++i)
+    EXPECT_EQ(L.ctrl.event(i).step, L.ctrl.event(i - 1).step + 1);
+  EXPECT_EQ(L.ctrl.event(L.ctrl.eventCount() - 1).step, L.ctrl.info().step);
+}
+
+}  // namespace
+}  // namespace pnmpc
