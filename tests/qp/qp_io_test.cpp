@@ -95,5 +95,38 @@ TEST(QpIo, ParseErrorsNameTheFileAndTheToken) {
   std::remove(path.c_str());
 }
 
+// Found by fuzz/fuzz_qp_file: a header such as "3 99999290" made the reader allocate gigabytes
+// before it found that the file ends; the sizes are now checked against the text first (the
+// message is the usual one of a truncated file).
+TEST(QpIo, AHeaderLargerThanTheFileIsRejectedBeforeAllocating) {
+  QpData d;
+  std::string error;
+  EXPECT_FALSE(parseQp("3 99999290\n\n", "huge.qp", d, &error));
+  EXPECT_NE(error.find("huge.qp"), std::string::npos) << error;
+  EXPECT_NE(error.find("end of file, expected an entry of H"), std::string::npos) << error;
+  EXPECT_FALSE(parseQp("100000000 100000000\n1 2 3\n", "huge.qp", d, &error));
+  EXPECT_NE(error.find("end of file"), std::string::npos) << error;
+  EXPECT_FALSE(parseQp("100000000 1\n1 2 oops\n", "huge.qp", d, &error));
+  EXPECT_NE(error.find("'oops'"), std::string::npos) << error;
+  // The smallest complete file of its header still parses.
+  EXPECT_TRUE(parseQp("1 1\n1\n0\n1\n0\n1\n0\n1", "tight.qp", d, &error)) << error;
+  EXPECT_EQ(d.A.rows(), 1);
+}
+
+// Found by fuzz/fuzz_qp_file: the symmetry check compared norms, and inf - inf = NaN made any
+// H with an infinite entry pass it; a non-finite entry must now be mirrored exactly.
+TEST(QpIo, AnAsymmetricHWithAnInfiniteEntryIsRejected) {
+  QpData d;
+  std::string error;
+  EXPECT_FALSE(parseQp("2 0\n1 inf\n0 1\n0 0\n\n\n0 0\n1 1\n", "inf.qp", d, &error));
+  EXPECT_NE(error.find("not symmetric"), std::string::npos) << error;
+  EXPECT_FALSE(parseQp("2 0\n1e200 1e200\n-1e200 1\n0 0\n\n\n0 0\n1 1\n", "big.qp", d, &error));
+  EXPECT_NE(error.find("not symmetric"), std::string::npos) << error;
+  EXPECT_TRUE(parseQp("2 0\n1 inf\ninf 1\n0 0\n\n\n0 0\n1 1\n", "sym.qp", d, &error)) << error;
+  // Round-off asymmetry within 1e-12 |H| is accepted, as before.
+  EXPECT_TRUE(parseQp("2 0\n1e6 1\n1.0000000001 1\n0 0\n\n\n0 0\n1 1\n", "r.qp", d, &error))
+      << error;
+}
+
 }  // namespace
 }  // namespace pnmpc::qp

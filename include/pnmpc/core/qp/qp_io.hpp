@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 
 namespace pnmpc::qp {
 
@@ -97,6 +99,29 @@ inline bool readBlock(QpTokenReader& rd, double* data, long count, const char* w
   return true;
 }
 
+// H = H' up to 1e-12 max(1, |H|) in the Frobenius norm, the norm taken over the finite entries
+// (scaled by the largest, so that no square overflows); a non-finite entry must be mirrored
+// exactly (inf - inf would make any tolerance meaningless).
+inline bool symmetric(const Eigen::MatrixXd& H) {
+  double big = 1;
+  for (Eigen::Index k = 0; k < H.size(); ++k) {
+    const double a = std::abs(H.data()[k]);
+    if (std::isfinite(a) && a > big) big = a;
+  }
+  double diff2 = 0, norm2 = 0;  // of H / big
+  for (Eigen::Index j = 0; j < H.cols(); ++j) {
+    for (Eigen::Index i = 0; i < H.rows(); ++i) {
+      const double a = H(i, j), b = H(j, i);
+      if (std::isfinite(a)) norm2 += (a / big) * (a / big);
+      if (a == b) continue;
+      if (!std::isfinite(a) || !std::isfinite(b)) return false;
+      const double d = a / big - b / big;
+      diff2 += d * d;
+    }
+  }
+  return std::sqrt(diff2) <= 1e-12 * std::max(1.0 / big, std::sqrt(norm2));
+}
+
 inline std::string formatDouble(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   if (v == std::floor(v) && std::abs(v) < 1e15) {
@@ -114,22 +139,41 @@ inline std::string formatDouble(double v) {
 
 }  // namespace detail
 
-/// Reads a `.qp` file. On failure returns false and, if `error` is given, names the file, the
-/// line, the token number and the offending token.
-inline bool readQp(const std::string& path, QpData& out, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = path + ": cannot open file";
-    return false;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  detail::QpTokenReader rd(path, ss.str());
+/// Parses the text of a `.qp` file; `name` stands for the file in error messages. On failure
+/// returns false and, if `error` is given, names the line, the token number and the offending
+/// token. The sizes in the header are checked against the length of the text before anything is
+/// allocated, so a corrupt header cannot ask for more memory than the file could fill.
+inline bool parseQp(const std::string& text, const std::string& name, QpData& out,
+                    std::string* error) {
+  detail::QpTokenReader rd(name, text);
   int n = 0, m = 0;
   if (!rd.integer(&n, "variable count n", error) || !rd.integer(&m, "row count m", error)) {
     return false;
   }
   if (n < 1) return rd.fail(error, "n must be at least 1");
+  // n n + n + m n + 2 m + 2 n numbers follow, each of at least one character and a separator.
+  // When the text is too short for them, the same reads run without storage: they stop at the
+  // first bad token or at the end of the text with the usual message, and nothing of the size
+  // the header asks for is allocated.
+  const long long numbers = static_cast<long long>(n) * (n + m + 3) + 2LL * m;
+  if (numbers > static_cast<long long>(text.size() / 2 + 1)) {
+    const std::pair<long long, const char*> blocks[] = {
+        {static_cast<long long>(n) * n, "an entry of H"},
+        {n, "an entry of g"},
+        {static_cast<long long>(m) * n, "an entry of A"},
+        {m, "an entry of lbA"},
+        {m, "an entry of ubA"},
+        {n, "an entry of lb"},
+        {n, "an entry of ub"}};
+    double ignored = 0;
+    for (const auto& block : blocks) {
+      for (long long i = 0; i < block.first; ++i) {
+        if (!rd.number(&ignored, block.second, error)) return false;
+      }
+    }
+    return rd.fail(error, "the file is too short for n = " + std::to_string(n) +
+                              " and m = " + std::to_string(m));  // not reached
+  }
   QpData d;
   d.H.resize(n, n);
   d.g.resize(n);
@@ -160,11 +204,22 @@ inline bool readQp(const std::string& path, QpData& out, std::string* error) {
       return rd.fail(error, "unexpected token '" + tok + "' after the bounds");
     }
   }
-  if (!d.H.isApprox(d.H.transpose(), 1e-12) && (d.H - d.H.transpose()).norm() > 1e-12) {
-    return rd.fail(error, "H is not symmetric");
-  }
+  if (!detail::symmetric(d.H)) return rd.fail(error, "H is not symmetric");
   out = std::move(d);
   return true;
+}
+
+/// Reads a `.qp` file. On failure returns false and, if `error` is given, names the file, the
+/// line, the token number and the offending token.
+inline bool readQp(const std::string& path, QpData& out, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (error) *error = path + ": cannot open file";
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parseQp(ss.str(), path, out, error);
 }
 
 /// Writes a QP so that readQp() gives back the same doubles (shortest round-trip formatting).
