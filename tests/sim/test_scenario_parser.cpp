@@ -161,6 +161,22 @@ TEST(ScenarioParser, EveryMalformedFileNamesItsFieldAndLine) {
   }
 }
 
+// Found by fuzz/fuzz_scenario: an empty (or null) document gave a ScenarioError with an empty
+// field and the message "FILE:1: : (root) the scenario is empty".
+TEST(ScenarioParser, AnEmptyScenarioNamesTheRoot) {
+  for (const std::string text : {"", "\n", "~\n", "# only a comment\n"}) {
+    SCOPED_TRACE(text);
+    try {
+      parseScenario(text, "empty.yaml");
+      ADD_FAILURE() << "accepted";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.field(), "(root)");
+      EXPECT_EQ(e.line(), 1);
+      EXPECT_EQ(std::string(e.what()), "empty.yaml:1: (root): the scenario is empty");
+    }
+  }
+}
+
 TEST(ScenarioParser, UnreadableFileIsAnError) {
   EXPECT_THROW(loadScenario("/nonexistent/scenario.yaml"), ScenarioError);
 }

@@ -349,7 +349,8 @@ inline Scenario parseScenario(const std::string& yaml_text,
   Scenario s;
   s.source = file;
   const Field top(root, "", &file, 1);
-  if (!root.IsDefined() || root.IsNull()) top.fail("(root) the scenario is empty");
+  if (!root.IsDefined() || root.IsNull())
+    Field(root, "(root)", &file, 1).fail("the scenario is empty");
   if (!root.IsMap()) Field(root, "(root)", &file, 1).fail("must be a mapping of sections");
   MapReader m(top);
   s.name = m["name"].string();
