@@ -16,9 +16,11 @@ endif()
 if(PNMPC_NATIVE)
   target_compile_options(pnmpc_dev_flags INTERFACE -march=native)
 endif()
+# PNMPC_SANITIZE: AddressSanitizer (with leak detection) and UndefinedBehaviorSanitizer, every
+# UB report fatal; -O1 -g (after the build type's flags, so they win) for usable reports.
 if(PNMPC_SANITIZE)
   target_compile_options(pnmpc_dev_flags INTERFACE -fsanitize=address,undefined
-                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g)
   target_link_options(pnmpc_dev_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
