@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets of fuzz/ with clang in build-fuzz and runs each for a bounded time:
+#   scripts/fuzz.sh [seconds-per-target]      (default 20; e.g. 600 for a longer run)
+# Exits non-zero when a target crashes, leaks, times out or breaks an oracle; the input is kept in
+# build-fuzz/artifacts/<target>/. The corpus a run grows is kept in build-fuzz/corpus/<target>/
+# (the seeds of fuzz/corpus/ are only read), so that later runs continue from it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-20}
+jobs=${PNMPC_JOBS:-1}
+targets=(fuzz_qp fuzz_qp_file fuzz_scenario)
+CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DPNMPC_BUILD_FUZZERS=ON \
+  -DPNMPC_BUILD_TESTS=OFF -DPNMPC_BUILD_BENCHMARKS=OFF -DPNMPC_BUILD_EXAMPLES=OFF \
+  -DPNMPC_WITH_VISION=OFF
+cmake --build build-fuzz -j"$jobs" --target "${targets[@]}"
+shared=$(sed -n 's/^PNMPC_SHARED_DIR:PATH=//p' build-fuzz/CMakeCache.txt)
+failed=()
+summary=""
+for t in "${targets[@]}"; do
+  work=build-fuzz/corpus/$t art=build-fuzz/artifacts/$t log=build-fuzz/$t.log
+  mkdir -p "$work" "$art"
+  dirs=("$work" "fuzz/corpus/$t")
+  extra=()
+  if [ "$t" = fuzz_qp_file ]; then
+    extra=(-max_len=16384)
+    # The shared Maros-Meszaros files as further (read-only) seeds, when present; not copied.
+    [ -d "$shared/qp" ] && dirs+=("$shared/qp")
+  fi
+  [ "$t" = fuzz_scenario ] && extra=(-dict=fuzz/scenario.dict)
+  echo "fuzz: $t for ${seconds}s (corpus ${dirs[*]})"
+  rc=0
+  "build-fuzz/fuzz/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 -artifact_prefix="$art/" "${extra[@]}" "${dirs[@]}" >"$log" 2>&1 || rc=$?
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+  ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+  size=$(find "$work" -type f | wc -l)
+  line="$t: ${runs:-?} runs, ${speed:-?} exec/s, cov ${cov:-?}, ft ${ft:-?}, corpus $size"
+  if [ "$rc" -ne 0 ]; then
+    failed+=("$t")
+    line="$line: FAILED (exit $rc, see $log and $art/)"
+    grep -E "^(==[0-9]+==ERROR|SUMMARY|fuzz_[a-z_]+ finding)" "$log" | head -5 || true
+  fi
+  echo "$line"
+  summary+="$line"$'\n'
+done
+echo "fuzz summary (${seconds}s per target):"
+printf '%s' "$summary"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "fuzz: FAILED: ${failed[*]}"
+  exit 1
+fi
