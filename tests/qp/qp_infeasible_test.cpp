@@ -59,6 +59,34 @@ TEST(QpInfeasible, ZeroRowWithPositiveLowerBoundIsInfeasible) {
   EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
 }
 
+// Found by fuzz/fuzz_qp: a finite row bound that overflows when the row is scaled to unit norm
+// (-4.49e306 / 0.0039 < -DBL_MAX) became -inf on both sides of an equality, so the row was never
+// checked and the solver returned Optimal at a point that violates it by 4e306.
+TEST(QpInfeasible, RowBoundOverflowingInTheScalingIsNotOptimal) {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, 1);
+  Eigen::VectorXd h(1), lb(1), ub(1), lbA(3), ubA(3);
+  Eigen::MatrixXd A(3, 1);
+  h << -32.53515625;
+  lb << -kInf;
+  ub << 3.1015625;
+  A << -15.74609375, -0.00390625, 0;
+  lbA << -32.53515625, -4.4941494695841558e+306, -kInf;
+  ubA << -32.53515625, -4.4941494695841558e+306, 122.4765625;
+  ActiveSetQp<> s(1, 3);
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
+  EXPECT_EQ(s.solveHot(h, lb, ub, lbA, ubA), QpStatus::Infeasible);
+  // Only the relaxed side overflows (-0.0039 z <= huge holds for every double z): Optimal.
+  lbA(1) = -kInf;
+  ubA(1) = 4.4941494695841558e+306;
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Optimal);
+  EXPECT_NEAR(s.primal()(0), 32.53515625 / 15.74609375, 1e-9);
+  // A lower bound that overflows to +inf cannot hold either (-0.0039 z >= 4.49e306).
+  lbA(1) = 4.4941494695841558e+306;
+  ubA(1) = kInf;
+  EXPECT_EQ(s.solveHot(h, lb, ub, lbA, ubA), QpStatus::Infeasible);
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
+}
+
 TEST(QpInfeasible, RandomInfeasibleFamiliesAreNeverOptimal) {
   // Random feasible QPs plus rows that no point of the box can satisfy, or pairs of rows that
   // contradict each other, hidden among the others.

@@ -776,9 +776,18 @@ class ActiveSetQp {
 
   // One full solve from ws_ (rebuilt unless reuse_factor), with proximal rounds for PSD H.
   QpStatus run(bool reuse_factor) noexcept {
-    // Zero rows are checked directly: 0 in [lbA, ubA] or a one-line certificate.
-    for (int i = 0; i < m_ && zero_rows_ > 0; ++i) {
-      if (row_scale_(i) != 0) continue;
+    // Zero rows are checked directly: 0 in [lbA, ubA] or a one-line certificate. So are rows
+    // whose finite bound overflowed in the scaling to unit norm (|bound| / |a| above the largest
+    // double): a lower bound of +inf or an upper one of -inf holds for no finite z. (One that
+    // became -inf or +inf on its relaxed side holds for every representable z and stays free.)
+    for (int i = 0; i < m_; ++i) {
+      if (row_scale_(i) != 0) {
+        if (lbA_(i) == kInf || ubA_(i) == -kInf) {
+          z_.setZero();
+          return QpStatus::Infeasible;
+        }
+        continue;
+      }
       const Scalar tol = Scalar(settings_.feasibility_tol);
       if (lbA_(i) > tol * tolScale(lbA_(i)) || ubA_(i) < -tol * tolScale(ubA_(i))) {
         z_.setZero();
