@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <sstream>
 
 #include <Eigen/Core>
 
@@ -112,9 +113,23 @@ struct Qp {
   int designed_var = 0;
 };
 
-[[noreturn]] void finding(const char* what, const Qp& q, QpStatus st) {
+const Eigen::IOFormat kFull(17, 0, " ", "\n", "", "", "", "");
+
+// Prints the QP (in the .qp layout, full precision) and the finding, then aborts.
+[[noreturn]] void finding(const char* what, const Qp& q, QpStatus st, const VectorXd* z = nullptr) {
   std::fprintf(stderr, "fuzz_qp finding: %s (status %s, n %d, m %d)\n", what,
                pnmpc::qp::toString(st), int(q.H.rows()), int(q.A.rows()));
+  std::ostringstream os;
+  os << "H\n"
+     << q.H.format(kFull) << "\nh\n"
+     << q.h.transpose().format(kFull) << "\nA\n"
+     << q.A.format(kFull) << "\nlbA\n"
+     << q.lbA.transpose().format(kFull) << "\nubA\n"
+     << q.ubA.transpose().format(kFull) << "\nlb\n"
+     << q.lb.transpose().format(kFull) << "\nub\n"
+     << q.ub.transpose().format(kFull) << "\n";
+  if (z) os << "z\n" << z->transpose().format(kFull) << "\n";
+  std::fprintf(stderr, "%s", os.str().c_str());
   std::abort();
 }
 
@@ -149,7 +164,7 @@ void checkOptimal(const Solver& s, const Qp& q, QpStatus st) {
   for (int j = 0; j < n; ++j) {
     const double lo_tol = 10 * ptol * std::max(1.0, std::abs(q.lb(j)));
     const double hi_tol = 10 * ptol * std::max(1.0, std::abs(q.ub(j)));
-    if (z(j) < q.lb(j) - lo_tol || z(j) > q.ub(j) + hi_tol) finding("bound violated", q, st);
+    if (z(j) < q.lb(j) - lo_tol || z(j) > q.ub(j) + hi_tol) finding("bound violated", q, st, &z);
   }
   // Rows: scaled to unit norm like the solver, plus the round-off of a'z. Rows of norm below
   // 1e-14 max(1, largest row norm) are zero rows to the solver.
@@ -164,18 +179,18 @@ void checkOptimal(const Solver& s, const Qp& q, QpStatus st) {
     if (nrm <= zero_tol) {  // the solver's zero row: 0 must lie in [lbA, ubA]
       const double lo = q.lbA(i), hi = q.ubA(i);
       if (lo > -kInf && lo - absdot > 10 * ptol * std::max(1.0, std::abs(lo)))
-        finding("zero row lower bound violated", q, st);
+        finding("zero row lower bound violated", q, st, &z);
       if (hi < kInf && -absdot - hi > 10 * ptol * std::max(1.0, std::abs(hi)))
-        finding("zero row upper bound violated", q, st);
+        finding("zero row upper bound violated", q, st, &z);
       continue;
     }
     if (q.lbA(i) > -kInf) {
       const double tol = 10 * ptol * std::max(nrm, std::abs(q.lbA(i))) + round;
-      if (q.lbA(i) - az > tol) finding("row lower bound violated", q, st);
+      if (q.lbA(i) - az > tol) finding("row lower bound violated", q, st, &z);
     }
     if (q.ubA(i) < kInf) {
       const double tol = 10 * ptol * std::max(nrm, std::abs(q.ubA(i))) + round;
-      if (az - q.ubA(i) > tol) finding("row upper bound violated", q, st);
+      if (az - q.ubA(i) > tol) finding("row upper bound violated", q, st, &z);
     }
   }
   // Stationarity H z + h = yb + A' yc, relative to the largest term; 10x margin.
@@ -183,7 +198,7 @@ void checkOptimal(const Solver& s, const Qp& q, QpStatus st) {
   const double ref = std::max({1.0, Hz.lpNorm<Eigen::Infinity>(), q.h.lpNorm<Eigen::Infinity>(),
                                yb.lpNorm<Eigen::Infinity>(), Ay.lpNorm<Eigen::Infinity>()});
   const double stat = (Hz + q.h - yb - Ay).lpNorm<Eigen::Infinity>() / ref;
-  if (!(stat <= 10 * dtol + 1e3 * (n + m) * eps)) finding("not stationary", q, st);
+  if (!(stat <= 10 * dtol + 1e3 * (n + m) * eps)) finding("not stationary", q, st, &z);
 }
 
 template <typename Solver>
