@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of fuzz/ with clang in build-fuzz and runs each for a bounded time:
 #   scripts/fuzz.sh [seconds-per-target]      (default 20; e.g. 600 for a longer run)
+# PNMPC_FUZZ_SEED fixes libFuzzer's seed (0, the default, draws one); CI uses a fixed seed.
 # Exits non-zero when a target crashes, leaks, times out or breaks an oracle; the input is kept in
 # build-fuzz/artifacts/<target>/. The corpus a run grows is kept in build-fuzz/corpus/<target>/
 # (the seeds of fuzz/corpus/ are only read), so that later runs continue from it.
@@ -29,7 +30,8 @@ for t in "${targets[@]}"; do
   [ "$t" = fuzz_scenario ] && extra=(-dict=fuzz/scenario.dict)
   echo "fuzz: $t for ${seconds}s (corpus ${dirs[*]})"
   rc=0
-  "build-fuzz/fuzz/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  "build-fuzz/fuzz/$t" -max_total_time="$seconds" -seed="${PNMPC_FUZZ_SEED:-0}" -timeout=10 \
+    -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$art/" "${extra[@]}" "${dirs[@]}" >"$log" 2>&1 || rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   speed=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)

@@ -11,5 +11,8 @@ cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DPNMPC_WERROR=ON "-DPNMPC_S
   "-DPNMPC_SIM_PAIRS=2;3" "-DPNMPC_SIM_HORIZONS=20"
 cmake --build build-test -j"$jobs"
 bash scripts/check-format.sh
-cd build-test
-ctest --output-on-failure -j"$jobs"
+(cd build-test && ctest --output-on-failure -j"$jobs")
+# Bounded fuzzing of the QP solver, the .qp reader and the scenario parser (clang, libFuzzer);
+# scripts/fuzz.sh 600 is the long run. The sanitizer build (scripts/sanitize.sh, ~40 min on two
+# cores) is not part of this command.
+PNMPC_FUZZ_SEED=1 bash scripts/fuzz.sh 10

@@ -13,3 +13,5 @@ pnmpc_add_test(test_sim_units
 pnmpc_add_test(test_sim SOURCES test_end_to_end.cpp LIBS pnmpc_sim_dispatch)
 target_compile_definitions(test_sim PRIVATE PNMPC_SIM_EXECUTABLE="$<TARGET_FILE:pnmpc-sim>")
 add_dependencies(test_sim pnmpc-sim)
+# Fault scenarios of the robustness issue (a few seconds each, run in parallel with test_sim).
+pnmpc_add_test(test_sim_faults SOURCES test_faults.cpp LIBS pnmpc_sim_dispatch)

@@ -30,6 +30,16 @@ struct SimCamera {
   DetectorKind detector = DetectorKind::Geometric;
   double image_noise = 2.0;  ///< aruco: grey-level noise of the synthetic image
   double blur = 0.6;         ///< aruco: Gaussian blur sigma [px]
+  struct Dropout {
+    double start = 0.0;     ///< [s]
+    double duration = 0.0;  ///< [s]
+  };
+  std::vector<Dropout> dropouts;  ///< intervals without frames (camera fault)
+  bool droppedAt(double t) const noexcept {
+    for (const Dropout& d : dropouts)
+      if (t >= d.start && t < d.start + d.duration) return true;
+    return false;
+  }
 };
 
 struct SimPair {

@@ -179,6 +179,7 @@ class Simulator {
       for (std::size_t c = 0; c < cams_.size(); ++c) {
         if (t + 1e-12 < next_frame_[c]) continue;
         next_frame_[c] += 1.0 / s_.cameras[c].rate;
+        if (s_.cameras[c].droppedAt(t)) continue;  // camera fault: no frame
         for (int j = 0; j < P; ++j) {
           if (s_.pairs[j].camera != static_cast<int>(c)) continue;
           last[j] = detect(j, t, xt);

@@ -180,7 +180,19 @@ inline SimCamera readCamera(const Field& f) {
                                                                          : DetectorKind::Geometric;
   c.image_noise = m.number("image_noise", 0.0, 50.0, 2.0, false);
   c.blur = m.number("blur", 0.0, 5.0, 0.6, false);
-  m.finish({"detector"});
+  if (m.has("dropouts")) {
+    const Field d = m["dropouts"];
+    d.requireSequence(0, 100);
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      MapReader dm(d.element(i));
+      SimCamera::Dropout o;
+      o.start = dm.number("start", 0.0, 1e5);
+      o.duration = dm.number("duration", 0.0, 1e5, true);
+      dm.finish();
+      c.dropouts.push_back(o);
+    }
+  }
+  m.finish({"detector", "dropouts"});
   try {
     const Camera check(c.config);
     (void)check;
