@@ -83,8 +83,11 @@ class Shooting {
   using Tangent = typename Dims::Tangent;
   using Param = typename Dims::Param;
   using VectorX = Eigen::VectorXd;
-  using HardQp = qp::ActiveSetQp<kNv, kNg>;
-  using SoftQp = qp::ActiveSetQp<kNvSoft, kNg>;
+  // Both QPs use dynamic storage (allocated once in the constructor): one instantiation of the
+  // solver serves the hard and the softened QP of every problem in a translation unit, and the
+  // QP's big loops gain nothing from fixed sizes at these dimensions.
+  using HardQp = qp::ActiveSetQp<Eigen::Dynamic, Eigen::Dynamic>;
+  using SoftQp = HardQp;
 
   Shooting(const Problem& problem, const SolverSettings& s)
       : problem_(&problem),
