@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "pnmpc/core/integrator.hpp"
+#include "pnmpc/core/kernels.hpp"
 #include "pnmpc/core/ocp.hpp"
 
 namespace pnmpc {
@@ -60,14 +61,18 @@ class Condensing {
   using RowMatrixX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   using VectorX = Eigen::VectorXd;
 
-  /// Per-node linearisation (tangent space).
+  static constexpr int kNz = kNdx + kNu;        ///< (dx, du) of one node
+  static constexpr int kNl = kNdx + kNu + kNc;  ///< rows of the forward factor [A; M; Cx]
+  static constexpr int kNt = 1 + kNdx + kNv;    ///< columns of [e, Phi, G]
+
+  /// Per-node linearisation (tangent space), column-major fixed-size blocks.
   struct Node {
-    Mat<kNdx, kNdx> A, Q, W;
-    Mat<kNdx, kNu> B;
-    Mat<kNu, kNdx> S, M;
-    Mat<kNu, kNu> R;
+    Mat<kNdx, kNz> AB;  ///< [A B]
+    Mat<kNz, kNz> Z;    ///< [Q S'; S R] (Gauss-Newton; terminal: Q_N top left, zero elsewhere)
+    Mat<kNz, kNz> K;    ///< Z + [A B]'W_k+1 [A B] = [W_k *; M_k H_kk] (terminal: W_N = Q_N)
     Vec<kNdx> d, q, e, mu;
     Vec<kNu> r, ulo, uhi;
+    Vec<kNz> g;  ///< [q; r]
     Mat<kNc, kNdx> Cx;
     Mat<kNc, kNu> Cu;
     Vec<kNc> c, lo, hi;
@@ -86,7 +91,9 @@ class Condensing {
         row_dropped(kNg),
         lb(kNv),
         ub(kNv),
-        gamma_{MatrixX::Zero(kNdx, kNdx + kNv), MatrixX::Zero(kNdx, kNdx + kNv)} {
+        gamma_{MatrixX::Zero(kNl, kNt), MatrixX::Zero(kNl, kNt)},
+        lk_(MatrixX::Zero(kNl, kNdx)),
+        tN_(MatrixX::Zero(kNcN, kNt)) {
     H.setZero();
     Hx0.setZero();
     h0.setZero();
@@ -99,13 +106,9 @@ class Condensing {
     lb.setZero();
     ub.setZero();
     for (Node& n : nodes_) {
-      n.A.setZero();
-      n.B.setZero();
-      n.Q.setZero();
-      n.W.setZero();
-      n.S.setZero();
-      n.M.setZero();
-      n.R.setZero();
+      n.AB.setZero();
+      n.Z.setZero();
+      n.K.setZero();
       n.d.setZero();
       n.q.setZero();
       n.e.setZero();
@@ -113,6 +116,7 @@ class Condensing {
       n.r.setZero();
       n.ulo.setZero();
       n.uhi.setZero();
+      n.g.setZero();
       n.Cx.setZero();
       n.Cu.setZero();
       n.c.setZero();
@@ -127,33 +131,38 @@ class Condensing {
   double linearize(const Problem& problem, const Rk4<typename Problem::Model>& rk4,
                    const std::vector<State>& xs, const std::vector<Input>& us,
                    const std::vector<Param>& ps, double regularisation) noexcept {
+    using detail::allFinite;
     const auto& model = problem.model();
     double cost = 0.0;
     bool finite = true;
     for (int k = 0; k < kN; ++k) {
       Node& n = nodes_[k];
       State xn;
-      rk4.integrate(xs[k], us[k], xn, n.A, n.B);
+      rk4.integrate(xs[k], us[k], xn, n.AB);
       model.difference(xn, xs[k + 1], n.d);
       Vec<kNr> r, w;
       Mat<kNr, kNdx> Jx;
       Mat<kNr, kNu> Ju;
       problem.stageResidual(k, xs[k], us[k], ps[k], r, Jx, Ju);
       problem.stageWeights(k, w);
-      Mat<kNr, kNdx> WJx = w.asDiagonal() * Jx;
-      Mat<kNr, kNu> WJu = w.asDiagonal() * Ju;
-      n.Q.noalias() = Jx.transpose() * WJx;
-      n.S.noalias() = Ju.transpose() * WJx;
-      n.R.noalias() = Ju.transpose() * WJu;
-      n.R.diagonal().array() += regularisation;
-      n.q.noalias() = WJx.transpose() * r;
-      n.r.noalias() = WJu.transpose() * r;
-      cost += 0.5 * r.dot(w.asDiagonal() * r);
+      Mat<kNr, kNz> J, WJ;
+      J.template leftCols<kNdx>() = Jx;
+      J.template rightCols<kNu>() = Ju;
+      WJ = w.asDiagonal() * J;
+      // Z = J'W J, g = J'W r.
+      detail::gemmTN(kNz, kNz, kNr, J.data(), kNr, WJ.data(), kNr, n.Z.data(), kNz, false);
+      n.Z.diagonal().template tail<kNu>().array() += regularisation;
+      n.g.setZero();
+      detail::gemvT(kNz, kNr, WJ.data(), kNr, r.data(), n.g.data());
+      n.q = n.g.template head<kNdx>();
+      n.r = n.g.template tail<kNu>();
+      cost += 0.5 * (r.array().square() * w.array()).sum();
       problem.stageConstraints(k, xs[k], us[k], ps[k], n.c, n.lo, n.hi, n.Cx, n.Cu);
       problem.inputBounds(k, n.ulo, n.uhi);
-      finite = finite && n.A.allFinite() && n.B.allFinite() && n.d.allFinite() && n.Q.allFinite() &&
-               n.S.allFinite() && n.R.allFinite() && n.q.allFinite() && n.r.allFinite() &&
-               n.c.allFinite() && n.Cx.allFinite() && n.Cu.allFinite();
+      finite = finite && allFinite(n.AB.data(), kNdx * kNz) && allFinite(n.d.data(), kNdx) &&
+               allFinite(n.Z.data(), kNz * kNz) && allFinite(n.g.data(), kNz) &&
+               allFinite(n.c.data(), kNc) && allFinite(n.Cx.data(), kNc * kNdx) &&
+               allFinite(n.Cu.data(), kNc * kNu);
     }
     Node& t = nodes_[kN];
     Vec<kNrN> r, w;
@@ -161,91 +170,94 @@ class Condensing {
     problem.terminalResidual(xs[kN], ps[kN], r, Jx);
     problem.terminalWeights(w);
     Mat<kNrN, kNdx> WJx = w.asDiagonal() * Jx;
-    t.Q.noalias() = Jx.transpose() * WJx;
-    t.q.noalias() = WJx.transpose() * r;
-    cost += 0.5 * r.dot(w.asDiagonal() * r);
+    detail::gemmTN(kNdx, kNdx, kNrN, Jx.data(), kNrN, WJx.data(), kNrN, t.Z.data(), kNz, false);
+    t.K = t.Z;
+    t.q.setZero();
+    detail::gemvT(kNdx, kNrN, WJx.data(), kNrN, r.data(), t.q.data());
+    cost += 0.5 * (r.array().square() * w.array()).sum();
     problem.terminalConstraints(xs[kN], ps[kN], cN_, loN_, hiN_, CxN_);
-    finite = finite && t.Q.allFinite() && t.q.allFinite() && cN_.allFinite() && CxN_.allFinite();
+    finite = finite && allFinite(t.Z.data(), kNz * kNz) && allFinite(t.q.data(), kNdx) &&
+             allFinite(cN_.data(), kNcN) && allFinite(CxN_.data(), kNcN * kNdx);
     return finite ? cost : std::numeric_limits<double>::quiet_NaN();
   }
 
   /// Matrix phase and the dx0-independent vectors: H (full, symmetric), Hx0, h0, A, Cx0,
   /// lbA0, ubA0, lb, ub, row_scale, row_dropped. Returns false when the result is not finite.
   bool condense() noexcept {
-    // Backward: W, M, and the diagonal blocks of H.
-    nodes_[kN].W = nodes_[kN].Q;
+    // Backward: K_k = Z_k + [A B]'W_k+1 [A B] holds W_k, M_k and the diagonal block of H.
     for (int k = kN - 1; k >= 0; --k) {
       Node& n = nodes_[k];
-      const Mat<kNdx, kNdx>& Wn = nodes_[k + 1].W;
-      Mat<kNdx, kNdx> WA;
-      WA.noalias() = Wn * n.A;
-      Mat<kNdx, kNu> WB;
-      WB.noalias() = Wn * n.B;
-      n.M = n.S;
-      n.M.noalias() += n.B.transpose() * WA;
-      H.template block<kNu, kNu>(k * kNu, k * kNu) = n.R;
-      H.template block<kNu, kNu>(k * kNu, k * kNu).noalias() += n.B.transpose() * WB;
-      if (k > 0) {
-        n.W = n.Q;
-        n.W.noalias() += n.A.transpose() * WA;
-      }
+      Mat<kNdx, kNz> WAB;
+      detail::gemmNN(kNdx, kNz, kNdx, nodes_[k + 1].K.data(), kNz, n.AB.data(), kNdx, WAB.data(),
+                     kNdx, false);
+      n.K = n.Z;
+      detail::gemmTN(kNz, kNz, kNdx, n.AB.data(), kNdx, WAB.data(), kNdx, n.K.data(), kNz, true);
+      H.block(k * kNu, k * kNu, kNu, kNu) = n.K.template bottomRightCorner<kNu, kNu>();
     }
-    // Forward: Gamma_k, block rows of H, Hx0, A and the free response e_k.
+    // Forward: T_k = [e_k Phi_k0 G_k0 .. G_k,k-1] (top kNdx rows of the buffer); one GEMM per
+    // node, [A; M; Cx]_k T_k, gives T_k+1 (before appending B_k), the block row of H and Hx0,
+    // and the block row of A and Cx0 with the free-response terms M e, Cx e in column 0.
     MatrixX* g = &gamma_[0];
     MatrixX* gn = &gamma_[1];
-    g->leftCols(kNdx).setIdentity();
+    g->col(0).head(kNdx).setZero();
+    g->block(0, 1, kNdx, kNdx).setIdentity();
     nodes_[0].e.setZero();
-    for (int k = 0; k <= kN; ++k) {
+    for (int k = 0; k < kN; ++k) {
       Node& n = nodes_[k];
       const int nc = k * kNu;  // input columns reached by node k
-      if (k < kN) {
-        Hx0.template middleRows<kNu>(k * kNu).noalias() = n.M * g->leftCols(kNdx);
-        if (nc > 0) H.block(k * kNu, 0, kNu, nc).noalias() = n.M * g->middleCols(kNdx, nc);
-        if (kNc > 0) {
-          const int row = k * kNc;
-          if (nc > 0) A.block(row, 0, kNc, nc).noalias() = n.Cx * g->middleCols(kNdx, nc);
-          A.block(row, nc, kNc, kNu) = n.Cu;
-          Cx0.block(row, 0, kNc, kNdx).noalias() = -n.Cx * g->leftCols(kNdx);
-          for (int i = 0; i < kNc; ++i) {
-            const double ce = n.c(i) + n.Cx.row(i).dot(n.e);
-            lbA0(row + i) = n.lo(i) - ce;
-            ubA0(row + i) = n.hi(i) - ce;
-          }
+      const int ncol = 1 + kNdx + nc;
+      lk_.topRows(kNdx) = n.AB.template leftCols<kNdx>();
+      lk_.middleRows(kNdx, kNu) = n.K.template bottomLeftCorner<kNu, kNdx>();
+      if (kNc > 0) lk_.bottomRows(kNc) = n.Cx;
+      detail::gemmNN(kNl, ncol, kNdx, lk_.data(), kNl, g->data(), kNl, gn->data(), kNl, false);
+      gn->col(0).head(kNdx) += n.d;
+      nodes_[k + 1].e = gn->col(0).head(kNdx);
+      gn->block(0, ncol, kNdx, kNu) = n.AB.template rightCols<kNu>();
+      Hx0.middleRows(k * kNu, kNu) = gn->block(kNdx, 1, kNu, kNdx);
+      if (nc > 0) H.block(k * kNu, 0, kNu, nc) = gn->block(kNdx, 1 + kNdx, kNu, nc);
+      if (kNc > 0) {
+        const int row = k * kNc;
+        if (nc > 0) A.block(row, 0, kNc, nc) = gn->block(kNz, 1 + kNdx, kNc, nc);
+        A.block(row, nc, kNc, kNu) = n.Cu;
+        Cx0.middleRows(row, kNc) = -gn->block(kNz, 1, kNc, kNdx);
+        for (int i = 0; i < kNc; ++i) {
+          const double ce = n.c(i) + (*gn)(kNz + i, 0);
+          lbA0(row + i) = n.lo(i) - ce;
+          ubA0(row + i) = n.hi(i) - ce;
         }
-        gn->leftCols(kNdx + nc).noalias() = n.A * g->leftCols(kNdx + nc);
-        gn->middleCols(kNdx + nc, kNu) = n.B;
-        nodes_[k + 1].e.noalias() = n.A * n.e;
-        nodes_[k + 1].e += n.d;
-        lb.template segment<kNu>(k * kNu) = n.ulo;
-        ub.template segment<kNu>(k * kNu) = n.uhi;
-        std::swap(g, gn);
-      } else if (kNcN > 0) {
-        const int row = kN * kNc;
-        A.block(row, 0, kNcN, kNv).noalias() = CxN_ * g->middleCols(kNdx, kNv);
-        Cx0.block(row, 0, kNcN, kNdx).noalias() = -CxN_ * g->leftCols(kNdx);
-        for (int i = 0; i < kNcN; ++i) {
-          const double ce = cN_(i) + CxN_.row(i).dot(n.e);
-          lbA0(row + i) = loN_(i) - ce;
-          ubA0(row + i) = hiN_(i) - ce;
-        }
+      }
+      lb.segment(k * kNu, kNu) = n.ulo;
+      ub.segment(k * kNu, kNu) = n.uhi;
+      std::swap(g, gn);
+    }
+    if (kNcN > 0) {
+      const int row = kN * kNc;
+      detail::gemmNN(kNcN, kNt, kNdx, CxN_.data(), kNcN, g->data(), kNl, tN_.data(), kNcN, false);
+      A.middleRows(row, kNcN) = tN_.rightCols(kNv);
+      Cx0.middleRows(row, kNcN) = -tN_.block(0, 1, kNcN, kNdx);
+      for (int i = 0; i < kNcN; ++i) {
+        const double ce = cN_(i) + tN_(i, 0);
+        lbA0(row + i) = loN_(i) - ce;
+        ubA0(row + i) = hiN_(i) - ce;
       }
     }
     H.template triangularView<Eigen::StrictlyUpper>() = H.transpose();
-    // Adjoint for h0.
-    nodes_[kN].mu.noalias() = nodes_[kN].Q * nodes_[kN].e;
-    nodes_[kN].mu += nodes_[kN].q;
+    // Adjoint for h0: [mu_k; h0_k] = [q; r]_k + [Q; S]_k e_k + [A B]_k' mu_k+1.
+    Node& t = nodes_[kN];
+    t.mu = t.q;
+    detail::gemvN(kNdx, kNdx, t.Z.data(), kNz, t.e.data(), t.mu.data());
     for (int k = kN - 1; k >= 0; --k) {
       Node& n = nodes_[k];
-      const Vec<kNdx>& mun = nodes_[k + 1].mu;
-      h0.template segment<kNu>(k * kNu) = n.r;
-      h0.template segment<kNu>(k * kNu).noalias() += n.S * n.e;
-      h0.template segment<kNu>(k * kNu).noalias() += n.B.transpose() * mun;
-      n.mu = n.q;
-      n.mu.noalias() += n.Q * n.e;
-      n.mu.noalias() += n.A.transpose() * mun;
+      Vec<kNz> y = n.g;
+      detail::gemvN(kNz, kNdx, n.Z.data(), kNz, n.e.data(), y.data());
+      detail::gemvT(kNz, kNdx, n.AB.data(), kNdx, nodes_[k + 1].mu.data(), y.data());
+      n.mu = y.template head<kNdx>();
+      h0.segment(k * kNu, kNu) = y.template tail<kNu>();
     }
     scaleRows();
-    return H.allFinite() && Hx0.allFinite() && h0.allFinite() && A.allFinite() && Cx0.allFinite();
+    return detail::allFinite(H.data(), kNv * kNv) && detail::allFinite(Hx0.data(), kNv * kNdx) &&
+           detail::allFinite(h0.data(), kNv) && detail::allFinite(A.data(), kNg * kNv) &&
+           detail::allFinite(Cx0.data(), kNg * kNdx);
   }
 
   /// Feedback vectors for the initial deviation dx0 (input bounds use lb, ub as stored).
@@ -268,9 +280,11 @@ class Condensing {
     dx[0] = dx0;
     for (int k = 0; k < kN; ++k) {
       const Node& n = nodes_[k];
+      Vec<kNz> z;
+      z.template head<kNdx>() = dx[k];
+      z.template tail<kNu>() = du.template segment<kNu>(k * kNu);
       dx[k + 1] = n.d;
-      dx[k + 1].noalias() += n.A * dx[k];
-      dx[k + 1].noalias() += n.B * du.template segment<kNu>(k * kNu);
+      detail::gemvN(kNdx, kNz, n.AB.data(), kNdx, z.data(), dx[k + 1].data());
     }
   }
 
@@ -280,16 +294,19 @@ class Condensing {
   void dynamicsMultipliers(const std::vector<Tangent>& dx, const Eigen::MatrixBase<DU>& du,
                            const Eigen::MatrixBase<DY>& y_rows,
                            std::vector<Tangent>& lambda) const noexcept {
-    lambda[kN] = nodes_[kN].q;
-    lambda[kN].noalias() += nodes_[kN].Q * dx[kN];
+    const Node& t = nodes_[kN];
+    lambda[kN] = t.q;
+    detail::gemvN(kNdx, kNdx, t.Z.data(), kNz, dx[kN].data(), lambda[kN].data());
     if (kNcN > 0) lambda[kN].noalias() -= CxN_.transpose() * y_rows.segment(kN * kNc, kNcN);
     for (int k = kN - 1; k >= 0; --k) {
       const Node& n = nodes_[k];
+      Vec<kNz> z;
+      z.template head<kNdx>() = dx[k];
+      z.template tail<kNu>() = du.template segment<kNu>(k * kNu);
       lambda[k] = n.q;
-      lambda[k].noalias() += n.Q * dx[k];
-      lambda[k].noalias() += n.S.transpose() * du.template segment<kNu>(k * kNu);
+      detail::gemvN(kNdx, kNz, n.Z.data(), kNz, z.data(), lambda[k].data());  // Q dx + S'du
       if (kNc > 0) lambda[k].noalias() -= n.Cx.transpose() * y_rows.segment(k * kNc, kNc);
-      lambda[k].noalias() += n.A.transpose() * lambda[k + 1];
+      detail::gemvT(kNdx, kNdx, n.AB.data(), kNdx, lambda[k + 1].data(), lambda[k].data());
     }
   }
 
@@ -301,13 +318,20 @@ class Condensing {
   int droppedRows() const noexcept { return dropped_; }
 
  private:
+  // Columns of row g that can be nonzero: the inputs of the nodes up to the row's own.
+  static constexpr int reach(int g) noexcept {
+    return g < kN * kNc ? (g / (kNc > 0 ? kNc : 1) + 1) * kNu : kNv;
+  }
+
   void scaleRows() noexcept {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     dropped_ = 0;
     for (int i = 0; i < kNg; ++i) {
-      const double nrm = A.row(i).norm();
+      const int len = reach(i);
+      auto a = A.row(i).head(len);
+      const double nrm = a.norm();
       if (!(nrm > kDropTol)) {
-        A.row(i).setZero();
+        a.setZero();
         Cx0.row(i).setZero();
         lbA0(i) = -kInf;
         ubA0(i) = kInf;
@@ -317,7 +341,7 @@ class Condensing {
         continue;
       }
       const double s = 1.0 / nrm;
-      A.row(i) *= s;
+      a *= s;
       Cx0.row(i) *= s;
       lbA0(i) *= s;
       ubA0(i) *= s;
@@ -339,7 +363,9 @@ class Condensing {
   VectorX lb, ub;  ///< absolute input bounds; subtract ubar for the QP
 
  private:
-  MatrixX gamma_[2];
+  MatrixX gamma_[2];  ///< [T; M T; Cx T] of the forward sweep (kNl x kNt), ping-pong
+  MatrixX lk_;        ///< [A; M; Cx] of the current node
+  MatrixX tN_;        ///< CxN T_N
   mutable VectorX tmp_rows_ = VectorX::Zero(kNg);
   Mat<kNcN, kNdx> CxN_ = Mat<kNcN, kNdx>::Zero();
   Vec<kNcN> cN_ = Vec<kNcN>::Zero(), loN_ = Vec<kNcN>::Zero(), hiN_ = Vec<kNcN>::Zero();

@@ -45,6 +45,7 @@ class Rk4 {
   using Input = Eigen::Matrix<double, kNu, 1>;
   using MatrixA = Eigen::Matrix<double, kNdx, kNdx>;
   using MatrixB = Eigen::Matrix<double, kNdx, kNu>;
+  using MatrixAB = Eigen::Matrix<double, kNdx, kNs>;
   using Sensitivity = typename Model::Sensitivity;  // kNx x kNs, storage order of the model
 
   /// Invariant: dt_ > 0, substeps_ >= 1; the model outlives the integrator.
@@ -83,6 +84,14 @@ class Rk4 {
   /// x_next = Phi(x, u) with A = d(x_next)/d(dx) and B = d(x_next)/du in the tangent spaces.
   void integrate(const State& x, const Input& u, State& x_next, MatrixA& A,
                  MatrixB& B) const noexcept {
+    MatrixAB AB;
+    integrate(x, u, x_next, AB);
+    A = AB.template leftCols<kNdx>();
+    B = AB.template rightCols<kNu>();
+  }
+
+  /// The same with [A B] in one matrix (as the condensing stores it).
+  void integrate(const State& x, const Input& u, State& x_next, MatrixAB& AB) const noexcept {
     const double h = dt_ / substeps_;
     Sensitivity S;
     initialSensitivity(*model_, x, S, 0);
@@ -105,10 +114,7 @@ class Rk4 {
       y += (h / 6.0) * (acc + k);
       finish(S, K, h / 6.0, Kacc);
     }
-    Eigen::Matrix<double, kNdx, kNs> AB;
     model_->projectToTangent(y, S, AB);
-    A = AB.template leftCols<kNdx>();
-    B = AB.template rightCols<kNu>();
     x_next = y;
     model_->normalize(x_next);
   }
