@@ -16,12 +16,15 @@
 // Matrix phase (condense(), O(N^2) blocks): the backward recursion W_N = Q_N,
 // W_k = Q_k + A_k'W_k+1 A_k, M_k = S_k + B_k'W_k+1 A_k gives the lower block rows
 //   H_kj = M_k G_kj (j < k),  H_kk = R_k + B_k'W_k+1 B_k,  Hx0_k = M_k Phi_k0,
-// and the forward sweep Gamma_k = [Phi_k0 G_k0 .. G_k,k-1], Gamma_k+1 = [A_k Gamma_k, B_k], so
-// each block row of H, Hx0 and A is one GEMM with Gamma_k. The vector h0 follows from the adjoint
+// and the forward sweep Gamma_k = [e_k G_k0 .. G_k,k-1], Gamma_k+1 = [A_k Gamma_k + (d_k, 0), B_k]:
+// one GEMM per node, [A_k; M_k; Cx_k] Gamma_k, gives Gamma_k+1, the block row of H and the block
+// row of A (with M e, Cx e in the first column). The vector h0 follows from the adjoint
 // mu_N = Q_N e_N + q_N, mu_k = Q_k e_k + q_k + A_k'mu_k+1, h0_k = r_k + S_k e_k + B_k'mu_k+1.
-// The feedback phase (embed()) is then two matrix-vector products; expand() recovers dx.
+// Hx0 (Hx0_k = M_k Phi_k0) and Cx0 (= -Cx_k Phi_k0) are not formed: the feedback phase
+// (embed()) applies them to dx0 by the free propagation x_k+1 = A_k x_k (N small GEMVs, less
+// than forming Phi_k0 costs in the matrix phase); expand() recovers dx.
 //
-// General rows are scaled to unit Euclidean norm (row_scale), so A, lbA0, ubA0 and Cx0 are in
+// General rows are scaled to unit Euclidean norm (row_scale), so A, lbA0, ubA0 (and Cx0) are in
 // scaled units; multiply QP row duals by row_scale to return to the problem's units. A row with
 // no input dependence (|row| below kDropTol: rows of c_0 not touching u_0, and any other row
 // unreachable by the inputs) is fixed by x0: it is dropped (zero row, infinite bounds).
@@ -63,7 +66,7 @@ class Condensing {
 
   static constexpr int kNz = kNdx + kNu;        ///< (dx, du) of one node
   static constexpr int kNl = kNdx + kNu + kNc;  ///< rows of the forward factor [A; M; Cx]
-  static constexpr int kNt = 1 + kNdx + kNv;    ///< columns of [e, Phi, G]
+  static constexpr int kNt = 1 + kNv;           ///< columns of [e, G]
 
   /// Per-node linearisation (tangent space), column-major fixed-size blocks.
   struct Node {
@@ -81,10 +84,8 @@ class Condensing {
   Condensing()
       : nodes_(kN + 1),
         H(kNv, kNv),
-        Hx0(kNv, kNdx),
         h0(kNv),
         A(kNg, kNv),
-        Cx0(kNg, kNdx),
         lbA0(kNg),
         ubA0(kNg),
         row_scale(kNg),
@@ -95,10 +96,8 @@ class Condensing {
         lk_(MatrixX::Zero(kNl, kNdx)),
         tN_(MatrixX::Zero(kNcN, kNt)) {
     H.setZero();
-    Hx0.setZero();
     h0.setZero();
     A.setZero();
-    Cx0.setZero();
     lbA0.setZero();
     ubA0.setZero();
     row_scale.setOnes();
@@ -181,8 +180,8 @@ class Condensing {
     return finite ? cost : std::numeric_limits<double>::quiet_NaN();
   }
 
-  /// Matrix phase and the dx0-independent vectors: H (full, symmetric), Hx0, h0, A, Cx0,
-  /// lbA0, ubA0, lb, ub, row_scale, row_dropped. Returns false when the result is not finite.
+  /// Matrix phase and the dx0-independent vectors: H (full, symmetric), h0, A, lbA0, ubA0, lb,
+  /// ub, row_scale, row_dropped. Returns false when the result is not finite.
   bool condense() noexcept {
     // Backward: K_k = Z_k + [A B]'W_k+1 [A B] holds W_k, M_k and the diagonal block of H.
     for (int k = kN - 1; k >= 0; --k) {
@@ -194,18 +193,18 @@ class Condensing {
       detail::gemmTN(kNz, kNz, kNdx, n.AB.data(), kNdx, WAB.data(), kNdx, n.K.data(), kNz, true);
       H.block(k * kNu, k * kNu, kNu, kNu) = n.K.template bottomRightCorner<kNu, kNu>();
     }
-    // Forward: T_k = [e_k Phi_k0 G_k0 .. G_k,k-1] (top kNdx rows of the buffer); one GEMM per
-    // node, [A; M; Cx]_k T_k, gives T_k+1 (before appending B_k), the block row of H and Hx0,
-    // and the block row of A and Cx0 with the free-response terms M e, Cx e in column 0.
+    // Forward: T_k = [e_k G_k0 .. G_k,k-1] (top kNdx rows of the buffer); one GEMM per node,
+    // [A; M; Cx]_k T_k, gives T_k+1 (before appending B_k), the block row of H, and the block
+    // row of A with the free-response term Cx e in column 0. The dx0 terms (Phi_k0) are not
+    // formed: embed() propagates dx0 itself (cheaper than 16 more columns per node here).
     MatrixX* g = &gamma_[0];
     MatrixX* gn = &gamma_[1];
     g->col(0).head(kNdx).setZero();
-    g->block(0, 1, kNdx, kNdx).setIdentity();
     nodes_[0].e.setZero();
     for (int k = 0; k < kN; ++k) {
       Node& n = nodes_[k];
       const int nc = k * kNu;  // input columns reached by node k
-      const int ncol = 1 + kNdx + nc;
+      const int ncol = 1 + nc;
       lk_.topRows(kNdx) = n.AB.template leftCols<kNdx>();
       lk_.middleRows(kNdx, kNu) = n.K.template bottomLeftCorner<kNu, kNdx>();
       if (kNc > 0) lk_.bottomRows(kNc) = n.Cx;
@@ -213,13 +212,11 @@ class Condensing {
       gn->col(0).head(kNdx) += n.d;
       nodes_[k + 1].e = gn->col(0).head(kNdx);
       gn->block(0, ncol, kNdx, kNu) = n.AB.template rightCols<kNu>();
-      Hx0.middleRows(k * kNu, kNu) = gn->block(kNdx, 1, kNu, kNdx);
-      if (nc > 0) H.block(k * kNu, 0, kNu, nc) = gn->block(kNdx, 1 + kNdx, kNu, nc);
+      if (nc > 0) H.block(k * kNu, 0, kNu, nc) = gn->block(kNdx, 1, kNu, nc);
       if (kNc > 0) {
         const int row = k * kNc;
-        if (nc > 0) A.block(row, 0, kNc, nc) = gn->block(kNz, 1 + kNdx, kNc, nc);
+        if (nc > 0) A.block(row, 0, kNc, nc) = gn->block(kNz, 1, kNc, nc);
         A.block(row, nc, kNc, kNu) = n.Cu;
-        Cx0.middleRows(row, kNc) = -gn->block(kNz, 1, kNc, kNdx);
         for (int i = 0; i < kNc; ++i) {
           const double ce = n.c(i) + (*gn)(kNz + i, 0);
           lbA0(row + i) = n.lo(i) - ce;
@@ -234,7 +231,6 @@ class Condensing {
       const int row = kN * kNc;
       detail::gemmNN(kNcN, kNt, kNdx, CxN_.data(), kNcN, g->data(), kNl, tN_.data(), kNcN, false);
       A.middleRows(row, kNcN) = tN_.rightCols(kNv);
-      Cx0.middleRows(row, kNcN) = -tN_.block(0, 1, kNcN, kNdx);
       for (int i = 0; i < kNcN; ++i) {
         const double ce = cN_(i) + tN_(i, 0);
         lbA0(row + i) = loN_(i) - ce;
@@ -255,21 +251,43 @@ class Condensing {
       h0.segment(k * kNu, kNu) = y.template tail<kNu>();
     }
     scaleRows();
-    return detail::allFinite(H.data(), kNv * kNv) && detail::allFinite(Hx0.data(), kNv * kNdx) &&
-           detail::allFinite(h0.data(), kNv) && detail::allFinite(A.data(), kNg * kNv) &&
-           detail::allFinite(Cx0.data(), kNg * kNdx);
+    return detail::allFinite(H.data(), kNv * kNv) && detail::allFinite(h0.data(), kNv) &&
+           detail::allFinite(A.data(), kNg * kNv);
   }
 
-  /// Feedback vectors for the initial deviation dx0 (input bounds use lb, ub as stored).
-  template <class DH, class DL, class DU>
-  void embed(const Tangent& dx0, Eigen::MatrixBase<DH>& h, Eigen::MatrixBase<DL>& lbA,
-             Eigen::MatrixBase<DU>& ubA) const noexcept {
+  /// Feedback vectors for the initial deviation dx0 (input bounds use lb, ub as stored):
+  /// h = h0 + Hx0 dx0 and the row bounds b0 + Cx0 dx0 (scaled), with Hx0_k = M_k Phi_k0 and
+  /// Cx0_k = -Cx_k Phi_k0 applied through the free propagation x_k+1 = A_k x_k, x_0 = dx0.
+  void embed(const Tangent& dx0, VectorX& h, VectorX& lbA, VectorX& ubA) const noexcept {
     h = h0;
-    h.noalias() += Hx0 * dx0;
-    if (kNg > 0) {
-      tmp_rows_.noalias() = Cx0 * dx0;
-      lbA = lbA0 + tmp_rows_;
-      ubA = ubA0 + tmp_rows_;
+    lbA = lbA0;
+    ubA = ubA0;
+    Tangent x = dx0, xn;
+    Vec<kNc> t;
+    for (int k = 0; k < kN; ++k) {
+      const Node& n = nodes_[k];
+      detail::gemvN(kNu, kNdx, n.K.data() + kNdx, kNz, x.data(), h.data() + k * kNu);  // M_k x
+      if (kNc > 0) {
+        t.setZero();
+        detail::gemvN(kNc, kNdx, n.Cx.data(), kNc, x.data(), t.data());
+        for (int i = 0; i < kNc; ++i) {
+          const double v = row_scale(k * kNc + i) * t(i);
+          lbA(k * kNc + i) -= v;
+          ubA(k * kNc + i) -= v;
+        }
+      }
+      xn.setZero();
+      detail::gemvN(kNdx, kNdx, n.AB.data(), kNdx, x.data(), xn.data());
+      x = xn;
+    }
+    if (kNcN > 0) {
+      Vec<kNcN> tn = Vec<kNcN>::Zero();
+      detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, x.data(), tn.data());
+      for (int i = 0; i < kNcN; ++i) {
+        const double v = row_scale(kN * kNc + i) * tn(i);
+        lbA(kN * kNc + i) -= v;
+        ubA(kN * kNc + i) -= v;
+      }
     }
   }
 
@@ -332,7 +350,6 @@ class Condensing {
       const double nrm = a.norm();
       if (!(nrm > kDropTol)) {
         a.setZero();
-        Cx0.row(i).setZero();
         lbA0(i) = -kInf;
         ubA0(i) = kInf;
         row_scale(i) = 0.0;
@@ -342,7 +359,6 @@ class Condensing {
       }
       const double s = 1.0 / nrm;
       a *= s;
-      Cx0.row(i) *= s;
       lbA0(i) *= s;
       ubA0(i) *= s;
       row_scale(i) = s;
@@ -354,10 +370,9 @@ class Condensing {
 
  public:
   // Condensed data (Dynamic storage sized once; see the header comment for their meaning).
-  MatrixX H, Hx0;
+  MatrixX H;
   VectorX h0;
   RowMatrixX A;
-  MatrixX Cx0;
   VectorX lbA0, ubA0, row_scale;
   Eigen::VectorXi row_dropped;
   VectorX lb, ub;  ///< absolute input bounds; subtract ubar for the QP
@@ -366,7 +381,6 @@ class Condensing {
   MatrixX gamma_[2];  ///< [T; M T; Cx T] of the forward sweep (kNl x kNt), ping-pong
   MatrixX lk_;        ///< [A; M; Cx] of the current node
   MatrixX tN_;        ///< CxN T_N
-  mutable VectorX tmp_rows_ = VectorX::Zero(kNg);
   Mat<kNcN, kNdx> CxN_ = Mat<kNcN, kNdx>::Zero();
   Vec<kNcN> cN_ = Vec<kNcN>::Zero(), loN_ = Vec<kNcN>::Zero(), hiN_ = Vec<kNcN>::Zero();
   int dropped_ = 0;

@@ -74,11 +74,9 @@ EIGEN_DONT_INLINE inline void copyToRowMajor(int m, int n, const double* S, int 
     for (int j = 0; j < n; ++j) D[i * ldd + j] = s * S[i + j * lds];
 }
 
-/// True when all n entries are finite.
-inline bool allFinite(const double* p, int n) noexcept {
-  double acc = 0.0;
-  for (int i = 0; i < n; ++i) acc += p[i] * 0.0;
-  return acc == 0.0;
+/// True when all n entries are finite (vectorised; a plain sum would be a serial chain).
+EIGEN_DONT_INLINE inline bool allFinite(const double* p, int n) noexcept {
+  return n <= 0 || Eigen::Map<const Eigen::ArrayXd>(p, n).allFinite();
 }
 
 }  // namespace pnmpc::detail

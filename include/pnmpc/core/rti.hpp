@@ -4,7 +4,8 @@
 //   prepare():   shift the plan by one interval (if a feedback happened since), linearise every
 //                node, condense (matrix phase, h0, bounds), and with QpStart::Hot solve the QP
 //                for the predicted state (dx0 = 0) to factorise H and refresh the working set.
-//   feedback(x0): dx0 = x0 ⊟ xbar_0, h = h0 + Hx0 dx0, bounds b0 + Cx0 dx0, the QP (hot:
+//   feedback(x0): dx0 = x0 ⊟ xbar_0, h = h0 + Hx0 dx0, bounds b0 + Cx0 dx0 (by propagating dx0),
+//   the QP (hot:
 //                vectors only; warm: new matrices from the stored working set; cold: empty
 //                working set), softened QP if the hard one is infeasible, expansion, full step.
 //
