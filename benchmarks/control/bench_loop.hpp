@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <vector>
 
 #include "control/control_fixtures.hpp"
@@ -83,6 +84,66 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   state.counters["failures"] = failures;
 }
 
+// Per-part timing of prepare() at the controller's real linearisation points: the loop of
+// runLoop, and after each prepare() the parts are re-run on copies (timed on their own):
+// linearize(), condense() and the predictive QP, warm from the working set the real QP started
+// from. The iteration time is the sum of the parts.
+template <class C>
+void runParts(benchmark::State& state, const typename C::Config& cfg,
+              const std::vector<Eigen::Vector3d>& markers, const ReferencePoint& ref_a,
+              const ReferencePoint& ref_b, int period) {
+  using M = typename C::Model;
+  using Core = typename C::Solver::Core;
+  using Cond = typename Core::Cond;
+  C ctrl(cfg);
+  typename M::Thrusts g;
+  ctrl.model().hoverThrusts(quatIdentity(), g);
+  typename C::State x = M::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
+  ctrl.reset(x);
+  for (int j = 0; j < C::kNumPairs; ++j) ctrl.setFeatureWorld(j, markers[j]);
+  const Rk4<M> plant(ctrl.model(), 0.002, 1);
+  const Core& core = ctrl.solver().core();
+  auto cond = std::make_unique<Cond>();
+  auto qp = std::make_unique<typename Core::HardQp>(core.qp());
+  std::vector<typename Core::Param> ps(C::kHorizon + 1);
+  std::vector<double> tl, tc, tq, tp, tf;
+  long step = 0;
+  for (auto _ : state) {
+    const ReferencePoint& ref = (step / period) % 2 == 0 ? ref_a : ref_b;
+    for (int k = 0; k <= C::kHorizon; ++k) ctrl.setReference(k, ref);
+    *qp = core.qp();  // the working set the predictive QP starts from
+    const auto t0 = Clock::now();
+    ctrl.prepare();
+    const auto t1 = Clock::now();
+    for (int k = 0; k <= C::kHorizon; ++k) ps[k] = core.parameter(k);
+    const auto a = Clock::now();
+    cond->linearize(core.problem(), core.integrator(), core.states(), core.inputs(), ps,
+                    core.settings().regularisation);
+    const auto b = Clock::now();
+    cond->condense();
+    const auto c = Clock::now();
+    qp->solve(cond->H, cond->h0, cond->A, core.lbu(), core.ubu(), cond->lbA0, cond->ubA0);
+    const auto d = Clock::now();
+    tl.push_back(us(a, b));
+    tc.push_back(us(b, c));
+    tq.push_back(us(c, d));
+    tp.push_back(us(t0, t1));
+    const auto t2 = Clock::now();
+    ctrl.feedback(x);
+    tf.push_back(us(t2, Clock::now()));
+    state.SetIterationTime(std::chrono::duration<double>(d - a).count());
+    typename C::State xn;
+    plant.integrate(x, ctrl.command(), xn);
+    x = xn;
+    ++step;
+  }
+  reportPercentiles(state, tl, "linearize");
+  reportPercentiles(state, tc, "condense");
+  reportPercentiles(state, tq, "pred_qp");
+  reportPercentiles(state, tp, "prepare");
+  reportPercentiles(state, tf, "feedback");
+}
+
 inline ReferencePoint hoverAt(double x, double y, double z, double roll = 0.0) {
   ReferencePoint r;
   r.p = Eigen::Vector3d(x, y, z);
@@ -105,4 +166,17 @@ void BM_QuadPairs(benchmark::State& state) {
              hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 
+/// Parts of prepare() (see runParts) for the quadrotor of BM_QuadPairs.
+template <int P, int N>
+void BM_QuadParts(benchmark::State& state) {
+  using C = PerceptiveController<4, P, N>;
+  typename C::Config cfg;
+  cfg.vehicle = presets::quadrotorX();
+  cfg.dt = N == 10 ? 0.1 : 0.05;
+  cfg.cameras = {test::frontCamera(), test::downCamera()};
+  cfg.pairs.clear();
+  for (int j = 0; j < P; ++j) cfg.pairs.push_back({j == 0 ? 1 : 0});
+  runParts<C>(state, cfg, {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1)},
+              hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
+}
 }  // namespace pnmpc::bench

@@ -7,3 +7,5 @@ void BM_QuadPairs_1_20(benchmark::State& s) { BM_QuadPairs<1, 20>(s); }
 PNMPC_LOOP_BENCHMARK(BM_QuadPairs_1_20);
 void BM_QuadPairs_2_20(benchmark::State& s) { BM_QuadPairs<2, 20>(s); }
 PNMPC_LOOP_BENCHMARK(BM_QuadPairs_2_20);
+void BM_QuadParts_2_20(benchmark::State& s) { BM_QuadParts<2, 20>(s); }
+PNMPC_LOOP_BENCHMARK(BM_QuadParts_2_20);

@@ -67,16 +67,11 @@ EIGEN_DONT_INLINE inline void gemvT(int m, int k, const double* A, int lda, cons
       a.transpose() * Eigen::Map<const Eigen::VectorXd>(x, k);
 }
 
-/// Copies the m x n block S (lds, column-major) into D (row-major, row stride ldd) times s.
-EIGEN_DONT_INLINE inline void copyToRowMajor(int m, int n, const double* S, int lds, double* D,
-                                             int ldd, double s) noexcept {
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < n; ++j) D[i * ldd + j] = s * S[i + j * lds];
-}
-
-/// True when all n entries are finite (vectorised; a plain sum would be a serial chain).
+/// True when all n entries are finite: sum(p * 0) is 0 unless an entry is inf or NaN. Eigen's
+/// sum() is vectorised; a hand-written sum (one serial chain) or ArrayXd::allFinite() (a scalar
+/// boolean reduction) cost ~10% of the whole prepare() at the aircraft size.
 EIGEN_DONT_INLINE inline bool allFinite(const double* p, int n) noexcept {
-  return n <= 0 || Eigen::Map<const Eigen::ArrayXd>(p, n).allFinite();
+  return n <= 0 || (Eigen::Map<const Eigen::ArrayXd>(p, n) * 0.0).sum() == 0.0;
 }
 
 }  // namespace pnmpc::detail
