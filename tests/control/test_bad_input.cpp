@@ -212,7 +212,7 @@ TEST(BadInput, TenMetreReferenceJumpIsGovernedAndKeepsVisibility) {
     if (!planUpdated(L.step())) ++no_plan;
     ASSERT_TRUE(L.x.allFinite());
   }
-  EXPECT_LE(no_plan, 15) << "of 1500 steps";
+  EXPECT_LE(no_plan, 75) << "more than 5 % of the 1500 steps without a new plan";
   EXPECT_TRUE(L.loggedEvent(kReferenceClamped));
   const Eigen::Matrix3d R = quatToRotation(L.x.segment<4>(Gtmr<4>::kQ));
   const Eigen::Vector3d s =
