@@ -154,14 +154,20 @@ inline ReferencePoint hoverAt(double x, double y, double z, double roll = 0.0) {
 /// Quadrotor, front and down cameras, P pairs, horizon N: hover-to-hover past the visibility
 /// limit of the ground marker and back.
 template <int P, int N>
-void BM_QuadPairs(benchmark::State& state) {
-  using C = PerceptiveController<4, P, N>;
-  typename C::Config cfg;
+typename PerceptiveController<4, P, N>::Config quadConfig() {
+  typename PerceptiveController<4, P, N>::Config cfg;
   cfg.vehicle = presets::quadrotorX();
   cfg.dt = N == 10 ? 0.1 : 0.05;
   cfg.cameras = {test::frontCamera(), test::downCamera()};
   cfg.pairs.clear();
   for (int j = 0; j < P; ++j) cfg.pairs.push_back({j == 0 ? 1 : 0});
+  return cfg;
+}
+
+template <int P, int N>
+void BM_QuadPairs(benchmark::State& state) {
+  using C = PerceptiveController<4, P, N>;
+  const typename C::Config cfg = quadConfig<P, N>();
   runLoop<C>(state, cfg, {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1)},
              hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
@@ -170,12 +176,7 @@ void BM_QuadPairs(benchmark::State& state) {
 template <int P, int N>
 void BM_QuadParts(benchmark::State& state) {
   using C = PerceptiveController<4, P, N>;
-  typename C::Config cfg;
-  cfg.vehicle = presets::quadrotorX();
-  cfg.dt = N == 10 ? 0.1 : 0.05;
-  cfg.cameras = {test::frontCamera(), test::downCamera()};
-  cfg.pairs.clear();
-  for (int j = 0; j < P; ++j) cfg.pairs.push_back({j == 0 ? 1 : 0});
+  const typename C::Config cfg = quadConfig<P, N>();
   runParts<C>(state, cfg, {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1)},
               hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
