@@ -166,11 +166,9 @@ void checkOptimal(const Solver& s, const Qp& q, QpStatus st) {
     const double hi_tol = 10 * ptol * std::max(1.0, std::abs(q.ub(j)));
     if (z(j) < q.lb(j) - lo_tol || z(j) > q.ub(j) + hi_tol) finding("bound violated", q, st, &z);
   }
-  // Rows: scaled to unit norm like the solver, plus the round-off of a'z. Rows of norm below
-  // 1e-14 max(1, largest row norm) are zero rows to the solver.
-  double max_norm = 0;
-  for (int i = 0; i < m; ++i) max_norm = std::max(max_norm, q.A.row(i).stableNorm());
-  const double zero_tol = 1e-14 * std::max(1.0, max_norm);
+  // Rows: scaled to unit norm like the solver, plus the round-off of a'z. Rows of norm at most
+  // kZeroRowNorm are zero rows to the solver.
+  const double zero_tol = pnmpc::qp::kZeroRowNorm;
   for (int i = 0; i < m; ++i) {
     const double nrm = q.A.row(i).stableNorm();
     const double az = q.A.row(i).dot(z);

@@ -87,6 +87,36 @@ TEST(QpInfeasible, RowBoundOverflowingInTheScalingIsNotOptimal) {
   EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
 }
 
+// Found by fuzz/fuzz_qp (fuzz/findings/fuzz_qp_zero_row_tolerance.bin): z_0 >= -70.82 against
+// the fixed z_0 = -71.54, next to a row of norm 1e154. The zero-row test was relative to the
+// largest row norm, so the unit row counted as zero (0 lies in its bounds), was never checked,
+// and the solver returned Optimal. Whether a row is zero is now decided by its own norm.
+TEST(QpInfeasible, AHugeRowDoesNotMakeOrdinaryRowsZero) {
+  Eigen::MatrixXd H(4, 4), A(3, 4);
+  H << 13.386022806167603, 4.7582639455795288, 18.947305202484131, -23.024923920631409,
+      4.7582639455795288, 1.6913967728614807, 6.7351057529449463, -8.1845569014549255,
+      18.947305202484131, 6.7351057529449463, 26.819046974182129, -32.590730428695679,
+      -23.024923920631409, -8.1845569014549255, -32.590730428695679, 39.604528486728668;
+  A << 1, 0, 0, 0, 13.96875, -4.7034962426652197e-95, 0, -1e154, 0, 28.828125, 0, 0;
+  Eigen::VectorXd h(4), lb(4), ub(4), lbA(3), ubA(3);
+  h << 20.796875, 1e-160, -111.8046875, 123.11328125;
+  lbA << -70.823671875000002, 1e-160, -kInf;
+  ubA << kInf, 1e-160, kInf;
+  lb << -71.5390625, -kInf, -17.0703125, 0;
+  ub << -71.5390625, 117.96875, 0, 17.0703125;
+  ActiveSetQp<> s(4, 3);
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
+  // Without the contradiction (z_0 >= -72) the same QP is solved, the huge row active.
+  lbA(0) = -72;
+  ASSERT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Optimal);
+  EXPECT_LT(s.info().maxResidual(), 1e-8);
+  EXPECT_NEAR(s.primal()(0), -71.5390625, 1e-12);
+  // A row of norm 1e-15 is a zero row whatever the others: 0 outside its bounds is Infeasible.
+  A.row(2) << 1e-15, 0, 0, 0;
+  lbA(2) = 1e-3;
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
+}
+
 TEST(QpInfeasible, RandomInfeasibleFamiliesAreNeverOptimal) {
   // Random feasible QPs plus rows that no point of the box can satisfy, or pairs of rows that
   // contradict each other, hidden among the others.

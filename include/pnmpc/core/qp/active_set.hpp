@@ -261,7 +261,6 @@ class ActiveSetQp {
     if constexpr (DA::RowsAtCompileTime == 0) {
       return true;  // no rows (Eigen rejects row blocks of zero-row fixed matrices)
     } else {
-      Scalar max_norm = 0;
       for (int i = 0; i < m_; ++i) {
         Scalar nrm = A.row(i).norm();
         if (!std::isfinite(nrm)) {
@@ -269,9 +268,8 @@ class ActiveSetQp {
           nrm = A.row(i).stableNorm();
         }
         row_scale_(i) = nrm;
-        if (nrm > max_norm) max_norm = nrm;
       }
-      const Scalar zero_tol = Scalar(1e-14) * (max_norm > 1 ? max_norm : Scalar(1));
+      const Scalar zero_tol = Scalar(kZeroRowNorm);
       for (int i = 0; i < m_; ++i) {
         const Scalar nrm = row_scale_(i);
         if (nrm <= zero_tol) {

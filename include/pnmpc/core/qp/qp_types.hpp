@@ -28,6 +28,13 @@ inline const char* toString(QpStatus status) noexcept {
   return "Unknown";
 }
 
+/// A general row whose Euclidean norm is at most this is a zero row: it is never active, and
+/// 0 in [lbA, ubA] (to the feasibility tolerance) is checked instead, or the QP is Infeasible.
+/// Absolute on purpose: every other row is scaled by its own norm, so whether a row is zero
+/// cannot depend on the other rows (a test relative to the largest row norm let a row of norm
+/// 1e154 turn ordinary rows into "zero rows" and lose a contradiction; fuzz finding 5).
+inline constexpr double kZeroRowNorm = 1e-14;
+
 /// Solver settings. Tolerances are relative: a violation of constraint i counts when it exceeds
 /// `feasibility_tol * max(1, |bound_i|)`, rows being scaled to unit Euclidean norm first.
 struct QpSettings {
