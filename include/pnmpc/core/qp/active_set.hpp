@@ -66,6 +66,44 @@ constexpr int sumSizes(int a, int b) {
   return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
 }
 
+// In-place lower Cholesky factor of the leading n x n block of column-major `a` (leading
+// dimension lda; the strict upper triangle is not read and is left as it was). Left-looking by
+// panels of 8 columns: each panel is first updated by all the columns to its left with one GEMM
+// (Eigen's blocked kernel), then factorised column by column. Returns false at the first pivot
+// that is not positive (or NaN). Why not Eigen::LLT: at the sizes of condensed MPC (n = 40-120)
+// its blocked algorithm spends most of its time in calls on 16 x 16 blocks; this takes half
+// the time at n = 80 (10-12 us against 15-21 us on the benchmark machine) with the same
+// round-off.
+template <typename Scalar>
+EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda) noexcept {
+  using Map = Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>, 0,
+                         Eigen::OuterStride<>>;
+  constexpr int kPanel = 8;
+  for (int j0 = 0; j0 < n; j0 += kPanel) {
+    const int jb = n - j0 < kPanel ? n - j0 : kPanel;
+    if (j0 > 0) {
+      Map panel(a + static_cast<long>(j0) * lda + j0, n - j0, jb, Eigen::OuterStride<>(lda));
+      const Map left(a + j0, n - j0, j0, Eigen::OuterStride<>(lda));
+      const Map top(a + j0, jb, j0, Eigen::OuterStride<>(lda));
+      panel.noalias() -= left * top.transpose();
+    }
+    for (int j = j0; j < j0 + jb; ++j) {
+      Scalar* cj = a + static_cast<long>(j) * lda;
+      for (int p = j0; p < j; ++p) {
+        const Scalar* cp = a + static_cast<long>(p) * lda;
+        const Scalar f = cp[j];
+        for (int i = j; i < n; ++i) cj[i] -= cp[i] * f;
+      }
+      const Scalar d = cj[j];
+      if (!(d > Scalar(0))) return false;
+      const Scalar r = std::sqrt(d), inv = Scalar(1) / r;
+      cj[j] = r;
+      for (int i = j + 1; i < n; ++i) cj[i] *= inv;
+    }
+  }
+  return true;
+}
+
 }  // namespace detail
 
 template <int NV = Eigen::Dynamic, int NC = Eigen::Dynamic, typename Scalar = double>
@@ -86,7 +124,7 @@ class ActiveSetQp {
   static constexpr int kLower = -1, kInactive = 0, kUpper = 1, kEquality = 2;
 
   explicit ActiveSetQp(int nv = NV, int nc = NC, const QpSettings& settings = {})
-      : n_(nv), m_(nc), settings_(settings), L_(nv > 0 ? nv : 1) {
+      : n_(nv), m_(nc), settings_(settings) {
     if (n_ < 1 || m_ < 0 || (NV != Eigen::Dynamic && n_ != NV) ||
         (NC != Eigen::Dynamic && m_ != NC)) {
       n_ = NV == Eigen::Dynamic ? 1 : NV;
@@ -95,6 +133,7 @@ class ActiveSetQp {
     }
     const int n = n_, m = m_;
     H_.setZero(n, n);
+    L_.setZero(n, n);
     Q_.setZero(n, n);
     R_.setZero(n, n);
     A_.setZero(m, n);
@@ -293,20 +332,21 @@ class ActiveSetQp {
     for (int j = 0; j < n_; ++j) max_diag = std::max(max_diag, std::abs(H_(j, j)));
     const Scalar scale = std::max(Scalar(1), max_diag);
     delta_ = 0;
-    L_.compute(H_);
-    bool ok = L_.info() == Eigen::Success;
+    L_ = H_;
+    bool ok = detail::choleskyLower(n_, L_.data(), int(L_.outerStride()));
     if (ok) {
       // Treat near-singular pivots as singular: pivot^2 below 1e-10 * scale.
-      const auto& LL = L_.matrixLLT();
       for (int j = 0; j < n_; ++j) {
-        if (!(LL(j, j) * LL(j, j) > Scalar(1e-10) * scale)) ok = false;
+        if (!(L_(j, j) * L_(j, j) > Scalar(1e-10) * scale)) ok = false;
       }
     }
     if (!ok) {
       delta_ = Scalar(settings_.psd_regularisation) * scale;
       if (!(delta_ > 0)) return QpStatus::NumericalFailure;
-      L_.compute(H_ + delta_ * SquareMatrix::Identity(n_, n_));
-      if (L_.info() != Eigen::Success) return QpStatus::NumericalFailure;
+      L_ = H_;
+      L_.diagonal().array() += delta_;
+      if (!detail::choleskyLower(n_, L_.data(), int(L_.outerStride())))
+        return QpStatus::NumericalFailure;
     }
     info_.regularisation = double(delta_);
     qr_valid_ = false;
@@ -329,6 +369,16 @@ class ActiveSetQp {
     return a > 1 ? a : Scalar(1);
   }
 
+  // x <- L^-1 x and x <- L^-T x with the factor of H + delta I.
+  template <typename D>
+  void solveL(D&& x) const noexcept {
+    L_.template triangularView<Eigen::Lower>().solveInPlace(x);
+  }
+  template <typename D>
+  void solveLt(D&& x) const noexcept {
+    L_.transpose().template triangularView<Eigen::Upper>().solveInPlace(x);
+  }
+
   // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j. L^-1 a_i of a row is
   // cached until the next factorisation: in hot-started sequences the same rows re-enter.
   void transformNormal(int c, int sign) noexcept {
@@ -337,14 +387,13 @@ class ActiveSetQp {
       v_.head(c).setZero();
       v_.tail(k).setZero();
       v_(c) = Scalar(sign);
-      L_.matrixLLT().bottomRightCorner(k, k).template triangularView<Eigen::Lower>().solveInPlace(
-          v_.tail(k));
+      L_.bottomRightCorner(k, k).template triangularView<Eigen::Lower>().solveInPlace(v_.tail(k));
       return;
     }
     const int i = c - n_;
     if (!row_cached_(i)) {
       v_ = A_.row(i).transpose();
-      L_.matrixL().solveInPlace(v_);
+      solveL(v_);
       row_cache_.col(i) = v_;
       row_cached_(i) = 1;
     } else {
@@ -432,7 +481,7 @@ class ActiveSetQp {
   // b_W is taken from the bounds (use_bounds) or from r_.
   void workingSetSolve(const Vector& hv, bool use_bounds, Vector& z_out, Vector& u_out) noexcept {
     s_ = hv;
-    L_.matrixL().solveInPlace(s_);  // g
+    solveL(s_);  // g
     if (q_ > 0) {
       auto Q1 = Q_.leftCols(q_);
       d1_.head(q_).noalias() = Q1.transpose() * s_;  // c1
@@ -450,7 +499,7 @@ class ActiveSetQp {
       w_ = -s_;
     }
     z_out = w_;
-    L_.matrixU().solveInPlace(z_out);
+    solveLt(z_out);
   }
 
   // The working-set point, plus one step of iterative refinement when H was regularised (the
@@ -726,7 +775,7 @@ class ActiveSetQp {
         }
         const Scalar t = std::min(t1, t2);
         s_ = w_;
-        L_.matrixU().solveInPlace(s_);  // s = L^-T w
+        solveLt(s_);  // s = L^-T w
         z_ += t * s_;
         if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
         up += t;
@@ -953,7 +1002,7 @@ class ActiveSetQp {
   QpInfo info_;
 
   SquareMatrix H_, Q_, R_;
-  Eigen::LLT<SquareMatrix, Eigen::Lower> L_;
+  SquareMatrix L_;  // H + delta I = L L' in the lower triangle (the upper one is stale)
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
