@@ -76,8 +76,8 @@ constexpr int sumSizes(int a, int b) {
 // round-off.
 template <typename Scalar>
 EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda) noexcept {
-  using Map = Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>, 0,
-                         Eigen::OuterStride<>>;
+  using Map =
+      Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>, 0, Eigen::OuterStride<>>;
   constexpr int kPanel = 8;
   for (int j0 = 0; j0 < n; j0 += kPanel) {
     const int jb = n - j0 < kPanel ? n - j0 : kPanel;
@@ -1002,7 +1002,7 @@ class ActiveSetQp {
   QpInfo info_;
 
   SquareMatrix H_, Q_, R_;
-  SquareMatrix L_;  // H + delta I = L L' in the lower triangle (the upper one is stale)
+  SquareMatrix L_;         // H + delta I = L L' in the lower triangle (the upper one is stale)
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
