@@ -104,6 +104,59 @@ EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda) noexcept {
   return true;
 }
 
+// x <- L^-1 x for the leading n x n lower triangle of column-major L (leading dimension ld);
+// forward substitution four columns at a time (one pass over x per four columns of L).
+template <typename Scalar>
+EIGEN_DONT_INLINE void solveLowerInPlace(int n, const Scalar* L, int ld, Scalar* x) noexcept {
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const Scalar* c0 = L + static_cast<long>(j) * ld;
+    const Scalar *c1 = c0 + ld, *c2 = c1 + ld, *c3 = c2 + ld;
+    const Scalar x0 = x[j] / c0[j];
+    const Scalar x1 = (x[j + 1] - c0[j + 1] * x0) / c1[j + 1];
+    const Scalar x2 = (x[j + 2] - c0[j + 2] * x0 - c1[j + 2] * x1) / c2[j + 2];
+    const Scalar x3 = (x[j + 3] - c0[j + 3] * x0 - c1[j + 3] * x1 - c2[j + 3] * x2) / c3[j + 3];
+    x[j] = x0;
+    x[j + 1] = x1;
+    x[j + 2] = x2;
+    x[j + 3] = x3;
+    for (int i = j + 4; i < n; ++i) x[i] -= c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+  }
+  for (; j < n; ++j) {
+    const Scalar* c = L + static_cast<long>(j) * ld;
+    const Scalar xj = x[j] / c[j];
+    x[j] = xj;
+    for (int i = j + 1; i < n; ++i) x[i] -= c[i] * xj;
+  }
+}
+
+// x <- U^-1 x for the leading n x n upper triangle of column-major U; backward substitution
+// four columns at a time. With U = L' stored explicitly this is the L^-T solve in the same
+// column-oriented form (a solve with L' read from L would need dot products: twice slower).
+template <typename Scalar>
+EIGEN_DONT_INLINE void solveUpperInPlace(int n, const Scalar* U, int ld, Scalar* x) noexcept {
+  int j = n - 1;
+  for (; j >= 3; j -= 4) {
+    const Scalar* c3 = U + static_cast<long>(j) * ld;
+    const Scalar *c2 = c3 - ld, *c1 = c2 - ld, *c0 = c1 - ld;
+    const Scalar x3 = x[j] / c3[j];
+    const Scalar x2 = (x[j - 1] - c3[j - 1] * x3) / c2[j - 1];
+    const Scalar x1 = (x[j - 2] - c3[j - 2] * x3 - c2[j - 2] * x2) / c1[j - 2];
+    const Scalar x0 = (x[j - 3] - c3[j - 3] * x3 - c2[j - 3] * x2 - c1[j - 3] * x1) / c0[j - 3];
+    x[j] = x3;
+    x[j - 1] = x2;
+    x[j - 2] = x1;
+    x[j - 3] = x0;
+    for (int i = 0; i < j - 3; ++i) x[i] -= c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+  }
+  for (; j >= 0; --j) {
+    const Scalar* c = U + static_cast<long>(j) * ld;
+    const Scalar xj = x[j] / c[j];
+    x[j] = xj;
+    for (int i = 0; i < j; ++i) x[i] -= c[i] * xj;
+  }
+}
+
 }  // namespace detail
 
 template <int NV = Eigen::Dynamic, int NC = Eigen::Dynamic, typename Scalar = double>
@@ -134,6 +187,7 @@ class ActiveSetQp {
     const int n = n_, m = m_;
     H_.setZero(n, n);
     L_.setZero(n, n);
+    Lt_.setZero(n, n);
     Q_.setZero(n, n);
     R_.setZero(n, n);
     A_.setZero(m, n);
@@ -348,6 +402,7 @@ class ActiveSetQp {
       if (!detail::choleskyLower(n_, L_.data(), int(L_.outerStride())))
         return QpStatus::NumericalFailure;
     }
+    Lt_.template triangularView<Eigen::Upper>() = L_.transpose();
     info_.regularisation = double(delta_);
     qr_valid_ = false;
     row_cached_.setZero();
@@ -369,14 +424,12 @@ class ActiveSetQp {
     return a > 1 ? a : Scalar(1);
   }
 
-  // x <- L^-1 x and x <- L^-T x with the factor of H + delta I.
-  template <typename D>
-  void solveL(D&& x) const noexcept {
-    L_.template triangularView<Eigen::Lower>().solveInPlace(x);
+  // x <- L^-1 x and x <- L^-T x with the factor of H + delta I (x: a full-length Vector).
+  void solveL(Vector& x) const noexcept {
+    detail::solveLowerInPlace(n_, L_.data(), int(L_.outerStride()), x.data());
   }
-  template <typename D>
-  void solveLt(D&& x) const noexcept {
-    L_.transpose().template triangularView<Eigen::Upper>().solveInPlace(x);
+  void solveLt(Vector& x) const noexcept {
+    detail::solveUpperInPlace(n_, Lt_.data(), int(Lt_.outerStride()), x.data());
   }
 
   // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j. L^-1 a_i of a row is
@@ -387,7 +440,8 @@ class ActiveSetQp {
       v_.head(c).setZero();
       v_.tail(k).setZero();
       v_(c) = Scalar(sign);
-      L_.bottomRightCorner(k, k).template triangularView<Eigen::Lower>().solveInPlace(v_.tail(k));
+      const int ld = int(L_.outerStride());
+      detail::solveLowerInPlace(k, L_.data() + static_cast<long>(c) * ld + c, ld, v_.data() + c);
       return;
     }
     const int i = c - n_;
@@ -1003,6 +1057,7 @@ class ActiveSetQp {
 
   SquareMatrix H_, Q_, R_;
   SquareMatrix L_;         // H + delta I = L L' in the lower triangle (the upper one is stale)
+  SquareMatrix Lt_;        // L' in the upper triangle, for the L^-T solves
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
