@@ -130,6 +130,42 @@ EIGEN_DONT_INLINE void solveLowerInPlace(int n, const Scalar* L, int ld, Scalar*
   }
 }
 
+// The same for several right-hand sides: the columns cols[0..count) of column-major X (leading
+// dimension ldx). Each block of four columns of L is applied to every right-hand side while it
+// is in cache: about three times faster per vector than one solve per vector at n = 80.
+template <typename Scalar>
+EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, Scalar* X, int ldx,
+                                                const int* cols, int count) noexcept {
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const Scalar* c0 = L + static_cast<long>(j) * ld;
+    const Scalar *c1 = c0 + ld, *c2 = c1 + ld, *c3 = c2 + ld;
+    const Scalar d0 = Scalar(1) / c0[j], d1 = Scalar(1) / c1[j + 1];
+    const Scalar d2 = Scalar(1) / c2[j + 2], d3 = Scalar(1) / c3[j + 3];
+    for (int r = 0; r < count; ++r) {
+      Scalar* x = X + static_cast<long>(cols[r]) * ldx;
+      const Scalar x0 = x[j] * d0;
+      const Scalar x1 = (x[j + 1] - c0[j + 1] * x0) * d1;
+      const Scalar x2 = (x[j + 2] - c0[j + 2] * x0 - c1[j + 2] * x1) * d2;
+      const Scalar x3 = (x[j + 3] - c0[j + 3] * x0 - c1[j + 3] * x1 - c2[j + 3] * x2) * d3;
+      x[j] = x0;
+      x[j + 1] = x1;
+      x[j + 2] = x2;
+      x[j + 3] = x3;
+      for (int i = j + 4; i < n; ++i) x[i] -= c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+    }
+  }
+  for (; j < n; ++j) {
+    const Scalar* c = L + static_cast<long>(j) * ld;
+    for (int r = 0; r < count; ++r) {
+      Scalar* x = X + static_cast<long>(cols[r]) * ldx;
+      const Scalar xj = x[j] / c[j];
+      x[j] = xj;
+      for (int i = j + 1; i < n; ++i) x[i] -= c[i] * xj;
+    }
+  }
+}
+
 // x <- U^-1 x for the leading n x n upper triangle of column-major U; backward substitution
 // four columns at a time. With U = L' stored explicitly this is the L^-T solve in the same
 // column-oriented form (a solve with L' read from L would need dot products: twice slower).
@@ -194,6 +230,7 @@ class ActiveSetQp {
     row_scale_.setZero(m);
     row_cache_.setZero(n, m);
     row_cached_.setZero(m);
+    batch_.setZero(m);
     h_.setZero(n);
     h_eff_.setZero(n);
     lb_.setZero(n);
@@ -623,6 +660,18 @@ class ActiveSetQp {
   // violated constraint, with its certificate).
   void rebuild() noexcept {
     q_ = 0;
+    // L^-1 a_i of every row of the working set not cached yet, in one blocked pass.
+    int count = 0;
+    for (int i = 0; i < m_; ++i) {
+      if (ws_(n_ + i) == kInactive || row_cached_(i)) continue;
+      row_cache_.col(i) = A_.row(i).transpose();
+      row_cached_(i) = 1;
+      batch_(count++) = i;
+    }
+    if (count > 0) {
+      detail::solveLowerInPlaceColumns(n_, L_.data(), int(L_.outerStride()), row_cache_.data(),
+                                       int(row_cache_.outerStride()), batch_.data(), count);
+    }
     for (int pass = 0; pass < 2; ++pass) {
       for (int c = 0; c < n_ + m_; ++c) {
         const int code = ws_(c);
@@ -1061,6 +1110,7 @@ class ActiveSetQp {
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
+  Eigen::Matrix<int, NC, 1> batch_;  // rows transformed together in rebuild()
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
   ConstraintVector lo_thr_, hi_thr_, lo_inv_, hi_inv_;  // see prepareThresholds()
   Vector h_, h_eff_, lb_, ub_, z_, z_prev_, yb_, v_, w_, s_, d1_, r_, u_, tmp_, tmp2_;
