@@ -5,6 +5,7 @@
 #pragma once
 
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -24,6 +25,14 @@ using Clock = std::chrono::steady_clock;
 
 inline double us(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+// CPU time of this thread [µs]: unlike the wall clock it does not count the time slices the
+// scheduler gave to other processes (the benchmark machine is shared).
+inline double threadCpuUs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e6 + double(ts.tv_nsec) * 1e-3;
 }
 
 inline void reportPercentiles(benchmark::State& state, std::vector<double>& t, const char* prefix) {
