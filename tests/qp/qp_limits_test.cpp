@@ -1,7 +1,11 @@
 // Iteration cap, time budget and invalid input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "pnmpc/core/qp/active_set.hpp"
 #include "qp/qp_test_util.hpp"
@@ -42,6 +46,183 @@ TEST(QpLimits, TimeBudgetStopsALongSolve) {
   EXPECT_EQ(budget.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::IterationLimit);
   EXPECT_LT(budget.info().iterations, full.info().iterations);
   EXPECT_LE(budget.info().iterations, 8);  // the clock is read every 4 iterations
+}
+
+// ---- hard cases: many working-set changes (issue 8) ----------------------------------------
+
+// Degenerate: the n - 1 constraints of makeRandomQp with multipliers, and every other bound and
+// row made weakly active at z* (a bound through z*, zero multiplier). A cold solve adds about
+// one constraint per variable.
+test::RandomQp makeDegenerateQp(std::mt19937& rng, int n, int m) {
+  test::RandomQp q = test::makeRandomQp(rng, n, m, 1.0, false);
+  const Eigen::VectorXd Az = q.A * q.z;
+  for (int i = 0; i < m; ++i) {
+    if (q.lbA(i) < Az(i) && q.ubA(i) > Az(i)) (i % 2 ? q.lbA(i) : q.ubA(i)) = Az(i);
+  }
+  for (int j = 0; j < n; ++j) {
+    if (q.lb(j) < q.z(j) && q.ub(j) > q.z(j)) (j % 2 ? q.lb(j) : q.ub(j)) = q.z(j);
+  }
+  return q;
+}
+
+// Add-and-drop: n / 4 upper rows active at z* with large multipliers, so that the unconstrained
+// minimiser z_u lies far from z*; the other rows are decoys, normals close to z_u - z* and bounds
+// 0-0.6 above a'z*. The decoys are the most violated at z_u and enter first; the true rows push
+// their multipliers to zero and the dual method drops them again.
+test::RandomQp makeAddDropQp(std::mt19937& rng, int n, int m) {
+  std::normal_distribution<double> N01(0.0, 1.0);
+  std::uniform_real_distribution<double> U01(0.0, 1.0);
+  const int na = n / 4;
+  test::RandomQp q;
+  Eigen::MatrixXd M(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) M(i, j) = N01(rng);
+  q.H = M * M.transpose() / n;
+  q.H.diagonal().array() += 0.1;
+  q.z.resize(n);
+  for (int j = 0; j < n; ++j) q.z(j) = N01(rng);
+  q.lb = Eigen::VectorXd::Constant(n, -kInf);
+  q.ub = Eigen::VectorXd::Constant(n, kInf);
+  q.A.resize(m, n);
+  for (int i = 0; i < na; ++i) {
+    for (int j = 0; j < n; ++j) q.A(i, j) = N01(rng);
+    q.A.row(i).normalize();
+  }
+  Eigen::VectorXd yc(na);
+  for (int i = 0; i < na; ++i) yc(i) = -(5.0 + 10.0 * U01(rng));
+  q.h = -q.H * q.z + q.A.topRows(na).transpose() * yc;
+  const Eigen::VectorXd zu = q.H.ldlt().solve(-q.h);
+  const Eigen::VectorXd dir = (zu - q.z).normalized();
+  for (int i = na; i < m; ++i) {
+    for (int j = 0; j < n; ++j) q.A(i, j) = dir(j) + 2.0 * N01(rng) / std::sqrt(double(n));
+    q.A.row(i).normalize();
+  }
+  const Eigen::VectorXd Az = q.A * q.z;
+  q.lbA = Eigen::VectorXd::Constant(m, -kInf);
+  q.ubA.resize(m);
+  for (int i = 0; i < m; ++i) q.ubA(i) = i < na ? Az(i) : Az(i) + 0.6 * U01(rng);
+  return q;
+}
+
+struct HardQp {
+  const char* family;
+  test::RandomQp q;
+};
+
+// Sizes 20 x 60 to 120 x 320, both families.
+std::vector<HardQp> hardQps() {
+  std::mt19937 rng(8);
+  std::vector<HardQp> qps;
+  for (int n = 20; n <= 120; n += 20) {
+    const int m = std::min(320, 3 * n);
+    qps.push_back({"degenerate", makeDegenerateQp(rng, n, m)});
+    qps.push_back({"add-drop", makeAddDropQp(rng, n, m)});
+  }
+  return qps;
+}
+
+// The cap k holds on every solve: at most k working-set changes, IterationLimit exactly when the
+// uncapped solve needed more than k, a finite primal, and info().status the returned status.
+void expectCapHolds(ActiveSetQp<>& capped, QpStatus st, int k, int needed,
+                    const std::string& what) {
+  SCOPED_TRACE(what + ", cap " + std::to_string(k) + ", needed " + std::to_string(needed));
+  EXPECT_LE(capped.info().iterations, k);
+  EXPECT_EQ(capped.info().status, st);
+  EXPECT_TRUE(capped.primal().allFinite());
+  if (needed > k) {
+    EXPECT_EQ(st, QpStatus::IterationLimit);
+  } else {
+    EXPECT_EQ(st, QpStatus::Optimal);
+    EXPECT_EQ(capped.info().iterations, needed);
+  }
+}
+
+TEST(QpLimits, HardCasesNeedManyWorkingSetChanges) {
+  for (const HardQp& c : hardQps()) {
+    const test::RandomQp& q = c.q;
+    const int n = int(q.H.rows()), m = int(q.A.rows());
+    SCOPED_TRACE(std::string(c.family) + " " + std::to_string(n) + " x " + std::to_string(m));
+    ActiveSetQp<> full(n, m);
+    ASSERT_EQ(full.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+    EXPECT_LT((full.primal() - q.z).lpNorm<Eigen::Infinity>(), 1e-8);
+    EXPECT_LT(test::independentKkt(q, full), 1e-6);
+    if (std::string(c.family) == "degenerate") {
+      EXPECT_GE(full.info().iterations, n - 1);
+    } else {  // adds - drops = working-set size, so (iterations - size) / 2 drops
+      EXPECT_GE(full.info().iterations - full.info().working_set_size, 2 * (n / 20));
+    }
+  }
+}
+
+TEST(QpLimits, IterationCapHoldsOnColdSolvesOfHardCases) {
+  for (const HardQp& c : hardQps()) {
+    const test::RandomQp& q = c.q;
+    const int n = int(q.H.rows()), m = int(q.A.rows());
+    ActiveSetQp<> full(n, m);
+    ASSERT_EQ(full.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+    const int needed = full.info().iterations;
+    for (int k : {1, 2, 5, 10, 50}) {
+      QpSettings settings;
+      settings.max_iterations = k;
+      ActiveSetQp<> capped(n, m, settings);
+      const QpStatus st = capped.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+      expectCapHolds(capped, st, k, needed, std::string(c.family) + " " + std::to_string(n));
+    }
+  }
+}
+
+// Warm starts from the working set of another QP of the same family: the solver first drops
+// the entries whose multipliers are negative, and those drops count against the cap too.
+TEST(QpLimits, IterationCapHoldsOnWarmStartsFromAWrongWorkingSet) {
+  const std::vector<HardQp> qps = hardQps();
+  std::mt19937 rng(9);
+  for (std::size_t i = 0; i + 2 < qps.size(); ++i) {
+    const test::RandomQp& q = qps[i].q;
+    const test::RandomQp& other = qps[i + 2].q;  // same family, the next size up
+    const int n = int(q.H.rows()), m = int(q.A.rows());
+    ActiveSetQp<> donor(int(other.H.rows()), int(other.A.rows()));
+    ASSERT_EQ(donor.solve(other.H, other.h, other.A, other.lb, other.ub, other.lbA, other.ubA),
+              QpStatus::Optimal);
+    ActiveSetQp<>::WorkingSet wrong = donor.workingSet().head(n + m);
+    std::shuffle(wrong.data(), wrong.data() + wrong.size(), rng);
+    ActiveSetQp<> full(n, m);
+    full.setWorkingSet(wrong);
+    ASSERT_EQ(full.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+    EXPECT_LT((full.primal() - q.z).lpNorm<Eigen::Infinity>(), 1e-8);
+    const int needed = full.info().iterations;
+    for (int k : {1, 2, 5, 10, 50}) {
+      QpSettings settings;
+      settings.max_iterations = k;
+      ActiveSetQp<> capped(n, m, settings);
+      capped.setWorkingSet(wrong);
+      const QpStatus st = capped.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+      expectCapHolds(capped, st, k, needed,
+                     std::string(qps[i].family) + " warm " + std::to_string(n));
+    }
+  }
+}
+
+// A time budget stops the hard solves early. No wall-clock threshold is asserted (the machine
+// is shared): the budget of 1 µs is far below any of these solves, and the clock is read every
+// 4 iterations, so the solve stops at iteration 4 or 8 whatever the load.
+TEST(QpLimits, TimeBudgetStopsHardCasesBeforeTheirEnd) {
+  for (const HardQp& c : hardQps()) {
+    const test::RandomQp& q = c.q;
+    const int n = int(q.H.rows()), m = int(q.A.rows());
+    SCOPED_TRACE(std::string(c.family) + " " + std::to_string(n));
+    ActiveSetQp<> full(n, m);
+    ASSERT_EQ(full.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+    if (full.info().iterations <= 8) continue;
+    QpSettings settings;
+    settings.time_budget_us = 1.0;
+    ActiveSetQp<> budget(n, m, settings);
+    const QpStatus st = budget.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+    EXPECT_EQ(st, QpStatus::IterationLimit);
+    EXPECT_EQ(budget.info().status, st);
+    EXPECT_LT(budget.info().iterations, full.info().iterations);
+    EXPECT_LE(budget.info().iterations, 8);
+    EXPECT_TRUE(budget.primal().allFinite());
+  }
 }
 
 TEST(QpLimits, InvalidInputIsReported) {

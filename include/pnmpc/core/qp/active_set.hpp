@@ -557,24 +557,31 @@ class ActiveSetQp {
   }
 
   // Drop inequalities with negative multipliers (most negative first) until the working-set
-  // point is dual feasible: the start point of the dual method.
+  // point is dual feasible: the start point of the dual method. The drops count against
+  // max_iterations; when the cap comes first, dual_feasible_ is false and iterate() stops
+  // with IterationLimit (a warm start from a poor working set must not exceed the cap).
   void dropNegativeMultipliers() noexcept {
     // All negative multipliers are dropped together (from the back, so indices stay valid),
     // then the point is recomputed; repeated until none is left. Each round costs O(n^2).
+    dual_feasible_ = true;
     for (;;) {
       int dropped = 0;
       for (int k = q_ - 1; k >= 0; --k) {
         if (u_(k) < 0 && !isEqualityEntry(k)) {
+          if (info_.iterations >= settings_.max_iterations) {
+            dual_feasible_ = false;
+            break;
+          }
           dropEntry(k);
           ++dropped;
+          ++info_.iterations;
         }
       }
-      if (dropped == 0) {
+      if (dropped > 0) computePoint(/*with_az=*/false);
+      if (dropped == 0 || !dual_feasible_) {
         ensureAz();
         return;
       }
-      info_.iterations += dropped;
-      computePoint(/*with_az=*/false);
     }
   }
 
@@ -672,6 +679,7 @@ class ActiveSetQp {
   // Goldfarb-Idnani main loop from the current (dual feasible) working-set point.
   QpStatus iterate() noexcept {
     for (;;) {
+      if (!dual_feasible_) return QpStatus::IterationLimit;
       int p = -1, sign = 0;
       Scalar viol = 0;
       ensureAz();
@@ -945,8 +953,9 @@ class ActiveSetQp {
   bool has_ws_ = false;      // ws_ holds a working set to warm start from
   bool qr_valid_ = false;    // Q_, R_, active_ factorise the working set in ws_
   int q_ = 0;
-  int skipped_ = 0;       // constraints marked kSkipped in in_set_
-  bool az_stale_ = true;  // Az_ does not belong to z_
+  int skipped_ = 0;            // constraints marked kSkipped in in_set_
+  bool az_stale_ = true;       // Az_ does not belong to z_
+  bool dual_feasible_ = true;  // false: dropNegativeMultipliers stopped at the iteration cap
   int zero_rows_ = 0;
   Scalar delta_ = 0;
   Clock::time_point start_{};
