@@ -364,6 +364,42 @@ TEST(BadInput, QpTimeBudgetGivesAStatusAndABoundedCommand) {
   EXPECT_TRUE(L.loggedEvent(kQpCapped));
 }
 
+// Hard closed-loop cases under a QP cap of 5 (issue 8, "Bounded time"): a 10 m jump with a
+// half-turn yaw from a start where the hard FoV rows cannot hold. The cap is per QP: the
+// predictive QP of prepare(), the hard QP of feedback() and, when that is infeasible or capped
+// with a row-violating iterate, the softened QP.
+TEST(BadInput, QpCapOfFiveHoldsEveryStepOfHardCases) {
+  constexpr int kCap = 5;
+  for (int variant = 0; variant < 3; ++variant) {
+    SCOPED_TRACE(variant == 0 ? "jump" : variant == 1 ? "jump + yaw" : "jump + yaw + FoV start");
+    C::Config cfg = config();
+    cfg.qp_max_iterations = kCap;
+    Loop L(cfg);
+    if (variant == 2) L.ctrl.setFeatureWorld(1, Eigen::Vector3d(1.5, 0.0, 0.0));
+    ReferencePoint r = L.ref;
+    r.p = Eigen::Vector3d(10.0, 0.0, 1.0);
+    if (variant >= 1) r.q = quatExp(Eigen::Vector3d(0.0, 0.0, kPi));
+    L.setReference(r);
+    int capped = 0;
+    for (int i = 0; i < 1000; ++i) {
+      const Status s = L.step();  // checks the command: finite, inside the rate bounds
+      const ControllerInfo& info = L.ctrl.info();
+      ASSERT_EQ(info.status, s);
+      ASSERT_STRNE(toString(s), "Unknown");
+      ASSERT_LE(info.rti.prepare_qp_iterations, kCap) << "step " << i;
+      ASSERT_LE(info.rti.qp_iterations, info.softened ? 2 * kCap : kCap) << "step " << i;
+      ASSERT_EQ(info.qp_iterations, info.rti.prepare_qp_iterations + info.rti.qp_iterations);
+      if ((info.events & kQpCapped) != 0) {
+        ++capped;
+        EXPECT_TRUE(s == Status::QpIterationLimit || s == Status::QpIterationRejected)
+            << toString(s);
+      }
+      ASSERT_TRUE(L.x.allFinite()) << "step " << i;
+    }
+    EXPECT_GT(capped, 0) << "the cap of 5 should bind on these cases";
+  }
+}
+
 TEST(BadInput, FeedbackWithoutPrepareStillWorks) {
   Loop L;
   EXPECT_EQ(L.ctrl.feedback(L.x), Status::Solved);
