@@ -306,33 +306,6 @@ SparseKktResult compareWithSparseKkt(const Problem& prob, const std::vector<Stat
   return res;
 }
 
-// detail::weightedGram (the Gauss-Newton Hessian J'WJ from the zeros of J) against the dense
-// product: sparse rows, dense rows, zero weights, a row with more nonzeros than its index buffer
-// (the dense fallback), and a NaN that must reach the result.
-TEST(CoreKernels, WeightedGramMatchesTheDenseProduct) {
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-2.0, 2.0), keep(0.0, 1.0);
-  for (const int m : {3, 20, 70}) {
-    const int k = m + 6;
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(k, m);
-    Eigen::VectorXd w(k);
-    for (int i = 0; i < k; ++i) {
-      const double density = i % 3 == 0 ? 1.0 : 0.2;
-      for (int c = 0; c < m; ++c) J(i, c) = keep(rng) < density ? u(rng) : 0.0;
-      w(i) = i % 5 == 4 ? 0.0 : std::abs(u(rng));
-    }
-    Eigen::MatrixXd Z = Eigen::MatrixXd::Constant(m + 2, m, 7.0);  // ldz > m: padding untouched
-    detail::weightedGram(m, k, J.data(), k, w.data(), Z.data(), m + 2);
-    const Eigen::MatrixXd ref = J.transpose() * w.asDiagonal() * J;
-    EXPECT_LT((Z.topRows(m) - ref).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + ref.norm())) << m;
-    EXPECT_TRUE((Z.bottomRows(2).array() == 7.0).all());
-    J(1, 0) = std::numeric_limits<double>::quiet_NaN();
-    w(1) = 1.0;
-    detail::weightedGram(m, k, J.data(), k, w.data(), Z.data(), m + 2);
-    EXPECT_FALSE(Z.topRows(m).allFinite());
-  }
-}
-
 TEST(CoreCondensing, StepEqualsSparseKktSolution) {
   const Problem prob;
   RtiSettings s;

@@ -148,8 +148,8 @@ class Condensing {
       J.template leftCols<kNdx>() = Jx;
       J.template rightCols<kNu>() = Ju;
       WJ = w.asDiagonal() * J;
-      // Z = J'W J (from the zeros of J), g = J'W r.
-      detail::weightedGram(kNz, kNr, J.data(), kNr, w.data(), n.Z.data(), kNz);
+      // Z = J'W J, g = J'W r.
+      detail::gemmTN(kNz, kNz, kNr, J.data(), kNr, WJ.data(), kNr, n.Z.data(), kNz, false);
       n.Z.diagonal().template tail<kNu>().array() += regularisation;
       n.g.setZero();
       detail::gemvT(kNz, kNr, WJ.data(), kNr, r.data(), n.g.data());
@@ -169,7 +169,7 @@ class Condensing {
     problem.terminalResidual(xs[kN], ps[kN], r, Jx);
     problem.terminalWeights(w);
     Mat<kNrN, kNdx> WJx = w.asDiagonal() * Jx;
-    detail::weightedGram(kNdx, kNrN, Jx.data(), kNrN, w.data(), t.Z.data(), kNz);
+    detail::gemmTN(kNdx, kNdx, kNrN, Jx.data(), kNrN, WJx.data(), kNrN, t.Z.data(), kNz, false);
     t.K = t.Z;
     t.q.setZero();
     detail::gemvT(kNdx, kNrN, WJx.data(), kNrN, r.data(), t.q.data());

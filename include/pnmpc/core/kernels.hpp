@@ -67,49 +67,6 @@ EIGEN_DONT_INLINE inline void gemvT(int m, int k, const double* A, int lda, cons
       a.transpose() * Eigen::Map<const Eigen::VectorXd>(x, k);
 }
 
-/// Z (m x m, leading dimension ldz) = J' diag(w) J for J (k x m, column-major, ldj), from the
-/// exact zeros of J: each row adds w_i times the outer product of its nonzero entries. Output-map
-/// Jacobians are mostly identity blocks (a GTMR stage: about 110 nonzeros of 26 x 20), so this is
-/// about twice as fast as the dense product (1 against 10 thousand multiply-adds). Rows with more
-/// than 64 nonzeros fall back to the dense loop for that row. NaN entries count as nonzeros.
-EIGEN_DONT_INLINE inline void weightedGram(int m, int k, const double* J, int ldj, const double* w,
-                                           double* Z, int ldz) noexcept {
-  constexpr int kMaxNnz = 64;
-  for (int c = 0; c < m; ++c) {
-    for (int r = 0; r < m; ++r) Z[static_cast<long>(c) * ldz + r] = 0.0;
-  }
-  int idx[kMaxNnz];
-  double val[kMaxNnz];
-  for (int i = 0; i < k; ++i) {
-    if (w[i] == 0.0) continue;
-    int nnz = 0;
-    bool dense = false;
-    for (int c = 0; c < m; ++c) {
-      const double v = J[static_cast<long>(c) * ldj + i];
-      if (v == 0.0) continue;
-      if (nnz == kMaxNnz) {
-        dense = true;
-        break;
-      }
-      idx[nnz] = c;
-      val[nnz++] = v;
-    }
-    if (dense) {
-      for (int a = 0; a < m; ++a) {
-        const double wa = w[i] * J[static_cast<long>(a) * ldj + i];
-        for (int b = 0; b < m; ++b)
-          Z[static_cast<long>(a) * ldz + b] += wa * J[static_cast<long>(b) * ldj + i];
-      }
-      continue;
-    }
-    for (int a = 0; a < nnz; ++a) {
-      const double wa = w[i] * val[a];
-      double* zc = Z + static_cast<long>(idx[a]) * ldz;
-      for (int b = 0; b < nnz; ++b) zc[idx[b]] += wa * val[b];
-    }
-  }
-}
-
 /// True when all n entries are finite: sum(p * 0) is 0 unless an entry is inf or NaN. Eigen's
 /// sum() is vectorised; a hand-written sum (one serial chain) or ArrayXd::allFinite() (a scalar
 /// boolean reduction) cost ~10% of the whole prepare() at the aircraft size.
