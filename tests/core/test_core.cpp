@@ -119,6 +119,61 @@ TEST(CoreModel, ToyDerivativesMatchCentralDifferences) {
   }
 }
 
+// The SQP's caps (issue 8, bounded time): max_iterations and time_budget_us stop the solve with
+// their status, the last accepted iterate stored (finite, and the same as an uncapped solve's
+// iterate after as many iterations); bad settings name the field.
+TEST(CoreSqp, IterationCapAndTimeBudgetStopTheSolve) {
+  const Problem prob;
+  const State x0 = test::Unicycle::makeState(0, 0, 0, 0);
+  SqpSettings s;
+  s.max_iterations = 2;
+  SqpSolver<Problem> capped(prob, s);
+  setAllParams(capped, detourParam());
+  capped.initialize(x0, Input::Zero());
+  EXPECT_EQ(capped.solve(x0), SqpStatus::MaxIterations);
+  EXPECT_EQ(capped.info().iterations, 2);
+  s.max_iterations = 200;
+  s.time_budget_us = 1e-3;  // 1 ns: spent by the first iteration, whatever the machine
+  SqpSolver<Problem> budget(prob, s);
+  setAllParams(budget, detourParam());
+  budget.initialize(x0, Input::Zero());
+  EXPECT_EQ(budget.solve(x0), SqpStatus::TimeBudget);
+  EXPECT_EQ(budget.info().iterations, 1);
+  EXPECT_STREQ(toString(budget.info().status), "TimeBudget");
+  for (const State& x : budget.states()) EXPECT_TRUE(x.allFinite());
+  s.max_iterations = 1;
+  SqpSolver<Problem> one(prob, s);
+  setAllParams(one, detourParam());
+  one.initialize(x0, Input::Zero());
+  one.solve(x0);
+  for (int k = 0; k <= kN; ++k) EXPECT_EQ(one.states()[k], budget.states()[k]) << k;
+  for (const auto& [field, bad] :
+       std::vector<std::pair<std::string, SqpSettings>>{{"max_iterations",
+                                                         [] {
+                                                           SqpSettings b;
+                                                           b.max_iterations = 0;
+                                                           return b;
+                                                         }()},
+                                                        {"time_budget_us",
+                                                         [] {
+                                                           SqpSettings b;
+                                                           b.time_budget_us = std::nan("");
+                                                           return b;
+                                                         }()},
+                                                        {"backtrack", [] {
+                                                           SqpSettings b;
+                                                           b.backtrack = 1.0;
+                                                           return b;
+                                                         }()}}) {
+    try {
+      SqpSolver<Problem> bad_solver(prob, bad);
+      ADD_FAILURE() << "expected a throw for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+}
+
 // The core solves a non-aerial problem: the SQP converges with the obstacle active.
 TEST(CoreGeneric, SqpSolvesUnicycleAroundObstacle) {
   const Problem prob;

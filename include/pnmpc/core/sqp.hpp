@@ -13,6 +13,8 @@
 #pragma once
 
 #include <chrono>
+#include <cmath>
+#include <stdexcept>
 
 #include "pnmpc/core/shooting.hpp"
 
@@ -20,6 +22,10 @@ namespace pnmpc {
 
 struct SqpSettings : SolverSettings {
   int max_iterations = 200;
+  /// Wall-clock budget of one solve() in microseconds (<= 0: none). Checked before every SQP
+  /// iteration after the first, so one solve takes at most the budget plus one iteration (each
+  /// bounded by the QP's own cap and budget, `qp`); then TimeBudget, last accepted iterate kept.
+  double time_budget_us = 0.0;
   double tol_stationarity = 1e-8;
   double tol_feasibility = 1e-10;
   double tol_complementarity = 1e-8;
@@ -31,6 +37,16 @@ struct SqpSettings : SolverSettings {
   /// `merit_memory` iterates (1 = monotone). Avoids the Maratos effect of the L1 merit, which
   /// otherwise cuts the full steps near the solution.
   int merit_memory = 5;
+
+  void validate() const {
+    SolverSettings::validate();
+    if (max_iterations < 1) throw std::invalid_argument("max_iterations: must be >= 1");
+    if (std::isnan(time_budget_us)) throw std::invalid_argument("time_budget_us: is NaN");
+    if (!(backtrack > 0.0 && backtrack < 1.0))
+      throw std::invalid_argument("backtrack: must be in (0, 1)");
+    if (!(armijo > 0.0 && armijo < 1.0)) throw std::invalid_argument("armijo: must be in (0, 1)");
+    if (merit_memory < 1) throw std::invalid_argument("merit_memory: must be >= 1");
+  }
 };
 
 template <class Problem>
@@ -44,7 +60,9 @@ class SqpSolver {
   static constexpr int kN = Core::kN, kNu = Core::kNu, kNv = Core::kNv, kNg = Core::kNg;
 
   explicit SqpSolver(const Problem& problem, const SqpSettings& settings = {})
-      : core_(problem, settings), settings_(settings) {}
+      : core_(problem, settings), settings_(settings) {
+    settings_.validate();
+  }
 
   void initialize(const State& x0, const Input& u) { core_.initialize(x0, u); }
   void setTrajectory(const std::vector<State>& xs, const std::vector<Input>& us) {
@@ -57,7 +75,7 @@ class SqpSolver {
   SqpStatus solve(const State& x0) noexcept {
     const auto t0 = Clock::now();
     info_ = SqpInfo{};
-    const SqpStatus st = run(x0);
+    const SqpStatus st = run(x0, t0);
     info_.status = st;
     info_.time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
     return st;
@@ -71,13 +89,17 @@ class SqpSolver {
  private:
   using Clock = std::chrono::steady_clock;
 
-  SqpStatus run(const State& x0) noexcept {
+  SqpStatus run(const State& x0, Clock::time_point t0) noexcept {
     if (!core_.parametersFinite()) return SqpStatus::InvalidParameters;
     State x0n;
     double deviation = 0.0;
     if (!core_.checkMeasurement(x0, x0n, deviation)) return SqpStatus::InvalidMeasurement;
     double mu = 0.0;
     for (int it = 0; it < settings_.max_iterations; ++it) {
+      if (it > 0 && settings_.time_budget_us > 0.0 &&
+          std::chrono::duration<double, std::micro>(Clock::now() - t0).count() >
+              settings_.time_budget_us)
+        return SqpStatus::TimeBudget;
       double cost = 0.0;
       if (!core_.linearizeAndCondense(cost)) return SqpStatus::LinearizationFailed;
       Tangent dx0;

@@ -59,6 +59,7 @@ enum class SqpStatus {
   InvalidMeasurement,   ///< NaN/Inf in x0 or x0 off the manifold beyond tolerance
   InvalidParameters,    ///< NaN/Inf in a node parameter
   LinearizationFailed,  ///< NaN/Inf from the model or the problem
+  TimeBudget,           ///< SqpSettings::time_budget_us spent; the last accepted iterate is stored
 };
 
 inline const char* toString(SqpStatus s) noexcept {
@@ -77,6 +78,8 @@ inline const char* toString(SqpStatus s) noexcept {
       return "InvalidParameters";
     case SqpStatus::LinearizationFailed:
       return "LinearizationFailed";
+    case SqpStatus::TimeBudget:
+      return "TimeBudget";
   }
   return "Unknown";
 }
