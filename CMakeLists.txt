@@ -10,6 +10,8 @@ endif()
 
 option(PNMPC_BUILD_TESTS "Build the GoogleTest suites" ${PNMPC_TOP_LEVEL})
 option(PNMPC_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ${PNMPC_TOP_LEVEL})
+option(PNMPC_BUILD_CONTROLLER_BENCHMARKS
+       "With PNMPC_BUILD_BENCHMARKS: also bench_controller (seven controller configurations)" ON)
 option(PNMPC_BUILD_EXAMPLES "Build the examples and command-line tools" ${PNMPC_TOP_LEVEL})
 option(PNMPC_WITH_VISION "Provide pnmpc::vision (needs OpenCV with the aruco module)" ON)
 option(PNMPC_WERROR "Treat compiler warnings as errors" OFF)

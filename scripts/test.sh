@@ -6,9 +6,11 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 jobs=$(nproc)
 # pnmpc-sim is compiled for the configurations its scenarios and tests use (a plain build
-# compiles all 18 of DESIGN.md): every configuration costs over a minute of compilation.
+# compiles all 18 of DESIGN.md): every configuration costs over a minute of compilation. For the
+# same reason the controller benchmarks (seven configurations, ~5 min on two cores) are left to
+# scripts/bench.sh; the QP, core and model benchmarks are built here.
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DPNMPC_WERROR=ON "-DPNMPC_SIM_ROTORS=4;6" \
-  "-DPNMPC_SIM_PAIRS=2;3" "-DPNMPC_SIM_HORIZONS=20"
+  "-DPNMPC_SIM_PAIRS=2;3" "-DPNMPC_SIM_HORIZONS=20" -DPNMPC_BUILD_CONTROLLER_BENCHMARKS=OFF
 cmake --build build-test -j"$jobs"
 bash scripts/check-format.sh
 (cd build-test && ctest --output-on-failure -j"$jobs")
