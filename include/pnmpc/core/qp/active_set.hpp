@@ -104,35 +104,11 @@ EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda) noexcept {
   return true;
 }
 
-// x <- L^-1 x for the leading n x n lower triangle of column-major L (leading dimension ld);
-// forward substitution four columns at a time (one pass over x per four columns of L).
-template <typename Scalar>
-EIGEN_DONT_INLINE void solveLowerInPlace(int n, const Scalar* L, int ld, Scalar* x) noexcept {
-  int j = 0;
-  for (; j + 4 <= n; j += 4) {
-    const Scalar* c0 = L + static_cast<long>(j) * ld;
-    const Scalar *c1 = c0 + ld, *c2 = c1 + ld, *c3 = c2 + ld;
-    const Scalar x0 = x[j] / c0[j];
-    const Scalar x1 = (x[j + 1] - c0[j + 1] * x0) / c1[j + 1];
-    const Scalar x2 = (x[j + 2] - c0[j + 2] * x0 - c1[j + 2] * x1) / c2[j + 2];
-    const Scalar x3 = (x[j + 3] - c0[j + 3] * x0 - c1[j + 3] * x1 - c2[j + 3] * x2) / c3[j + 3];
-    x[j] = x0;
-    x[j + 1] = x1;
-    x[j + 2] = x2;
-    x[j + 3] = x3;
-    for (int i = j + 4; i < n; ++i) x[i] -= c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
-  }
-  for (; j < n; ++j) {
-    const Scalar* c = L + static_cast<long>(j) * ld;
-    const Scalar xj = x[j] / c[j];
-    x[j] = xj;
-    for (int i = j + 1; i < n; ++i) x[i] -= c[i] * xj;
-  }
-}
-
-// The same for several right-hand sides: the columns cols[0..count) of column-major X (leading
-// dimension ldx). Each block of four columns of L is applied to every right-hand side while it
-// is in cache: about three times faster per vector than one solve per vector at n = 80.
+// X(:, c) <- L^-1 X(:, c) for the columns c = cols[0..count) of column-major X (leading
+// dimension ldx), L the leading n x n lower triangle of column-major L (leading dimension ld):
+// forward substitution four columns of L at a time, each block applied to every right-hand side
+// while it is in cache (about three times faster per vector than one solve per vector at
+// n = 80, and one pass over x per four columns of L when count = 1).
 template <typename Scalar>
 EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, Scalar* X, int ldx,
                                                 const int* cols, int count) noexcept {
@@ -164,6 +140,13 @@ EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, 
       for (int i = j + 1; i < n; ++i) x[i] -= c[i] * xj;
     }
   }
+}
+
+// x <- L^-1 x: the above for one vector.
+template <typename Scalar>
+inline void solveLowerInPlace(int n, const Scalar* L, int ld, Scalar* x) noexcept {
+  const int first = 0;
+  solveLowerInPlaceColumns(n, L, ld, x, 0, &first, 1);
 }
 
 // x <- U^-1 x for the leading n x n upper triangle of column-major U; backward substitution
