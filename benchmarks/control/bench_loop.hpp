@@ -5,13 +5,13 @@
 #pragma once
 
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
 #include <memory>
 #include <vector>
 
+#include "../bench_timing.hpp"
 #include "control/control_fixtures.hpp"
 #include "pnmpc/control/controller.hpp"
 
@@ -27,23 +27,33 @@ inline double us(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::micro>(b - a).count();
 }
 
-// CPU time of this thread [µs]: unlike the wall clock it does not count the time slices the
-// scheduler gave to other processes (the benchmark machine is shared).
-inline double threadCpuUs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) * 1e6 + double(ts.tv_nsec) * 1e-3;
+/// q-quantile of sorted, non-empty samples.
+inline double percentileOfSorted(const std::vector<double>& t, double q) {
+  return t[static_cast<std::size_t>(q * double(t.size() - 1))];
 }
 
+/// Sorts t and reports its median, p95, p99 and max as `<prefix>_p50_us` etc.
 inline void reportPercentiles(benchmark::State& state, std::vector<double>& t, const char* prefix) {
   if (t.empty()) return;
   std::sort(t.begin(), t.end());
-  auto at = [&](double q) { return t[static_cast<std::size_t>(q * (t.size() - 1))]; };
   const std::string p(prefix);
-  state.counters[p + "_p50_us"] = at(0.5);
-  state.counters[p + "_p95_us"] = at(0.95);
-  state.counters[p + "_p99_us"] = at(0.99);
+  state.counters[p + "_p50_us"] = percentileOfSorted(t, 0.5);
+  state.counters[p + "_p95_us"] = percentileOfSorted(t, 0.95);
+  state.counters[p + "_p99_us"] = percentileOfSorted(t, 0.99);
   state.counters[p + "_max_us"] = t.back();
+}
+
+/// The start of every loop benchmark: at rest in hover at (0, 0, 1), level, the controller
+/// reset there and given the features' world positions. Returns that state.
+template <class C>
+typename C::State startInHover(C& ctrl, const std::vector<Eigen::Vector3d>& markers) {
+  using M = typename C::Model;
+  typename M::Thrusts g;
+  ctrl.model().hoverThrusts(quatIdentity(), g);
+  const typename C::State x = M::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
+  ctrl.reset(x);
+  for (int j = 0; j < C::kNumPairs; ++j) ctrl.setFeatureWorld(j, markers[j]);
+  return x;
 }
 
 // The paper's hover-to-hover with perception (quad) or a tilted hover (hexa), restarted every
@@ -54,12 +64,7 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
              const ReferencePoint& ref_b, int period) {
   using M = typename C::Model;
   C ctrl(cfg);
-  typename M::Thrusts g;
-  ctrl.model().hoverThrusts(quatIdentity(), g);
-  const typename C::State x_start = M::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
-  typename C::State x = x_start;
-  ctrl.reset(x);
-  for (int j = 0; j < C::kNumPairs; ++j) ctrl.setFeatureWorld(j, markers[j]);
+  typename C::State x = startInHover(ctrl, markers);
   const Rk4<M> plant(ctrl.model(), 0.002, 1);
   std::vector<double> tp, tf, ts;
   tp.reserve(1 << 16);
@@ -105,11 +110,7 @@ void runParts(benchmark::State& state, const typename C::Config& cfg,
   using Core = typename C::Solver::Core;
   using Cond = typename Core::Cond;
   C ctrl(cfg);
-  typename M::Thrusts g;
-  ctrl.model().hoverThrusts(quatIdentity(), g);
-  typename C::State x = M::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
-  ctrl.reset(x);
-  for (int j = 0; j < C::kNumPairs; ++j) ctrl.setFeatureWorld(j, markers[j]);
+  typename C::State x = startInHover(ctrl, markers);
   const Rk4<M> plant(ctrl.model(), 0.002, 1);
   const Core& core = ctrl.solver().core();
   auto cond = std::make_unique<Cond>();

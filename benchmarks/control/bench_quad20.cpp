@@ -47,16 +47,10 @@ struct WaypointSchedule {
   }
 };
 
-double percentileOfSorted(const std::vector<double>& t, double q) {
-  return t[static_cast<std::size_t>(q * double(t.size() - 1) + 0.5)];
-}
-
+// reportPercentiles plus the p99.9 and the count of steps over 1 ms.
 void reportTail(benchmark::State& state, std::vector<double> t, const std::string& p) {
-  std::sort(t.begin(), t.end());
-  state.counters[p + "_p50_us"] = percentileOfSorted(t, 0.5);
-  state.counters[p + "_p99_us"] = percentileOfSorted(t, 0.99);
+  reportPercentiles(state, t, p.c_str());
   state.counters[p + "_p999_us"] = percentileOfSorted(t, 0.999);
-  state.counters[p + "_max_us"] = t.back();
   state.counters[p + "_over_1ms"] = double(t.end() - std::upper_bound(t.begin(), t.end(), 1000.0));
 }
 
@@ -76,11 +70,7 @@ void BM_WorstStep_2_20(benchmark::State& state) {
   cfg.qp_time_budget_us = double(state.range(0));
   const std::vector<Eigen::Vector3d> markers = {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1)};
   auto ctrl = std::make_unique<C>(cfg);
-  M::Thrusts g;
-  ctrl->model().hoverThrusts(pnmpc::quatIdentity(), g);
-  C::State x = M::makeState(Eigen::Vector3d(0, 0, 1), pnmpc::quatIdentity(), g);
-  ctrl->reset(x);
-  for (int j = 0; j < C::kNumPairs; ++j) ctrl->setFeatureWorld(j, markers[j]);
+  C::State x = startInHover(*ctrl, markers);
   const pnmpc::Rk4<M> plant(ctrl->model(), 0.002, 1);
 
   std::vector<double> wall(kSteps), cpu(kSteps);

@@ -6,7 +6,6 @@
 // and with the thread CPU clock, and the counters report per-QP median, p99, max (µs) of both and
 // iteration statistics (median, p99, max).
 #include <benchmark/benchmark.h>
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -15,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "../bench_timing.hpp"
 #include "pnmpc/core/qp/active_set.hpp"
 #include "pnmpc/core/qp/qp_sequence.hpp"
 
@@ -35,13 +35,7 @@ const QpSequence* sequence() {
   return loaded ? &seq : nullptr;
 }
 
-// CPU time of this thread: unlike the wall clock it does not count time the scheduler gave to
-// other processes (the benchmark machine is shared).
-double threadCpuUs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) * 1e6 + double(ts.tv_nsec) * 1e-3;
-}
+using pnmpc::bench::threadCpuUs;
 
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
