@@ -137,6 +137,19 @@ inline std::string formatDouble(double v) {
   return buf;
 }
 
+/// The whole content of a file; false (with "PATH: cannot open file") when it cannot be read.
+inline bool readWholeFile(const std::string& path, std::string& text, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (error) *error = path + ": cannot open file";
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  text = ss.str();
+  return true;
+}
+
 }  // namespace detail
 
 /// Parses the text of a `.qp` file; `name` stands for the file in error messages. On failure
@@ -212,14 +225,8 @@ inline bool parseQp(const std::string& text, const std::string& name, QpData& ou
 /// Reads a `.qp` file. On failure returns false and, if `error` is given, names the file, the
 /// line, the token number and the offending token.
 inline bool readQp(const std::string& path, QpData& out, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = path + ": cannot open file";
-    return false;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parseQp(ss.str(), path, out, error);
+  std::string text;
+  return detail::readWholeFile(path, text, error) && parseQp(text, path, out, error);
 }
 
 /// Writes a QP so that readQp() gives back the same doubles (shortest round-trip formatting).

@@ -6,12 +6,12 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "pnmpc/core/qp/qp_io.hpp"
 
 namespace pnmpc::qp {
 
@@ -34,14 +34,8 @@ namespace detail {
 using Blocks = std::vector<std::pair<std::string, Eigen::MatrixXd>>;
 
 inline bool readBlocks(const std::string& path, Blocks& out, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = path + ": cannot open file";
-    return false;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  std::string text;
+  if (!readWholeFile(path, text, error)) return false;
   const char* p = text.c_str();
   const char* end = p + text.size();
   auto skip = [&] {
