@@ -70,6 +70,7 @@ install(FILES ${PROJECT_BINARY_DIR}/pnmpcConfig.cmake
 
 if(PNMPC_BUILD_TESTS OR PNMPC_BUILD_BENCHMARKS OR PNMPC_BUILD_EXAMPLES)
   include(pnmpcWarnings)
+  include(pnmpcControllers)
 endif()
 if(PNMPC_BUILD_EXAMPLES)
   add_subdirectory(examples)

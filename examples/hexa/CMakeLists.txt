@@ -1,3 +1,3 @@
 if(PNMPC_SIM_NMPC)
-  pnmpc_add_example(pnmpc-hexa-controller SOURCES hexa_controller.cpp)
+  pnmpc_add_example(pnmpc-hexa-controller SOURCES hexa_controller.cpp LIBS pnmpc_controllers)
 endif()

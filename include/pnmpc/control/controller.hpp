@@ -138,37 +138,14 @@ class PerceptiveController {
 
   /// Invariant: model_, ocp_ and rti_ refer to each other and to nothing else; params_ holds
   /// the reference of every node and features_ the world feature of every pair.
-  explicit PerceptiveController(const Config& config)
-      : model_(config.vehicle),
-        ocp_(model_, config.dt, config.substeps, config.weights, config.cameras, config.pairs),
-        rti_(ocp_, makeSettings(config)) {
-    if (config.terminal_fov != TerminalFov::Auto)
-      ocp_.setTerminalHoverFov(config.terminal_fov == TerminalFov::HoverAttitude);
-    for (int k = 0; k <= Horizon; ++k) setReference(k, ReferencePoint{});
-    for (int j = 0; j < NumPairs; ++j) setFeatureWorld(j, Eigen::Vector3d::UnitX());
-    if (config.max_plan_replay_steps < 0)
-      throw std::invalid_argument("max_plan_replay_steps: must be >= 0");
-    if (!(config.hover_fallback_time_constant > 0.0))
-      throw std::invalid_argument("hover_fallback_time_constant: must be > 0");
-    if (!std::isfinite(config.max_position_error))
-      throw std::invalid_argument("max_position_error: must be finite (<= 0 disables it)");
-    max_position_error_ = config.max_position_error;
-    max_plan_replay_steps_ = config.max_plan_replay_steps;
-    hover_tau_ = config.hover_fallback_time_constant;
-    model_.hoverThrusts(quatIdentity(), hover_thrusts_);
-    reset(Model::makeState(Eigen::Vector3d::Zero(), quatIdentity(), hover_thrusts_));
-  }
+  explicit PerceptiveController(const Config& config);
 
   // The OCP and the solver keep pointers to members: not copyable, not movable.
   PerceptiveController(const PerceptiveController&) = delete;
   PerceptiveController& operator=(const PerceptiveController&) = delete;
 
   /// First plan: the state x held with zero thrust rates over the horizon.
-  void reset(const State& x) {
-    rti_.initialize(x, Input::Zero());
-    command_.setZero();
-    prepared_ = false;
-  }
+  void reset(const State& x);
 
   /// Reference of node k (0..Horizon), for the horizon that starts at the next measurement.
   /// A non-finite node, or a quaternion whose norm is not within 0.1 of 1, is rejected (the
@@ -233,75 +210,11 @@ class PerceptiveController {
   }
 
   /// Preparation phase: linearise and condense around the shifted plan (before measuring).
-  Status prepare() noexcept {
-    for (int k = 0; k <= Horizon; ++k) {
-      for (int j = 0; j < NumPairs; ++j) {
-        params_[k].template segment<3>(Ocp::kPfeat + 6 * j) =
-            feature_p_[j] + (k * ocp_.dt()) * feature_v_[j];
-        params_[k].template segment<3>(Ocp::kPfeat + 6 * j + 3) = feature_v_[j];
-      }
-      if (max_position_error_ > 0.0) {
-        const Eigen::Vector3d plan_p = rti_.states()[k].template segment<3>(Model::kP);
-        const Eigen::Vector3d e = params_[k].template segment<3>(Ocp::kPp) - plan_p;
-        const double d = e.norm();
-        if (d > max_position_error_ && plan_p.allFinite()) {
-          Param clamped = params_[k];
-          clamped.template segment<3>(Ocp::kPp) = plan_p + (max_position_error_ / d) * e;
-          pending_events_ |= kReferenceClamped;
-          rti_.setParameter(k, clamped);
-          continue;
-        }
-      }
-      rti_.setParameter(k, params_[k]);
-    }
-    const Status s = rti_.prepare();
-    prepared_ = true;
-    info_.status = s;
-    return s;
-  }
+  Status prepare() noexcept;
 
   /// Feedback phase: the QP for the measured x; the command is finite and inside the rate
   /// bounds at the measured thrusts whatever the status.
-  Status feedback(const State& x) noexcept {
-    if (!prepared_) prepare();
-    prepared_ = false;
-    const Status s = rti_.feedback(x, command_);
-    const RtiInfo& ri = rti_.info();
-    info_.failed_steps = planUpdated(s) ? 0 : info_.failed_steps + 1;
-    info_.hover_fallback = info_.failed_steps > max_plan_replay_steps_;
-    if (info_.hover_fallback) hoverCommand(x);
-    // A plan that cannot be linearised is replaced by one at the measurement.
-    if ((s == Status::LinearizationFailed || info_.hover_fallback) && x.allFinite()) {
-      State xs = x;
-      xs.template segment<4>(Model::kQ).normalize();
-      if (xs.allFinite()) rti_.initialize(xs, Input::Zero());
-    }
-    info_.status = s;
-    info_.step = ++step_;
-    info_.fallback = info_.hover_fallback          ? Fallback::Hover
-                     : !planUpdated(s)             ? Fallback::PlanReplay
-                     : s == Status::SolvedSoftened ? Fallback::SoftenedFov
-                                                   : Fallback::None;
-    info_.rti = ri;
-    info_.prepare_time_us = ri.prepare_time_us;
-    info_.feedback_time_us = ri.feedback_time_us;
-    info_.qp_iterations = ri.qp_iterations + ri.prepare_qp_iterations;
-    info_.softened = ri.softened;
-    info_.slack_total = ri.slack_total;
-    info_.command_clipped = clipCommand(x);
-    unsigned ev = pending_events_;
-    pending_events_ = kEventNone;
-    if (s == Status::InvalidMeasurement) ev |= kMeasurementRejected;
-    if (ri.qp_status == qp::QpStatus::IterationLimit) ev |= kQpCapped;
-    if (info_.command_clipped) ev |= kCommandClipped;
-    info_.events = ev;
-    if (s != Status::Solved || ev != kEventNone) {
-      events_[event_head_] = {step_, s, info_.fallback, ev};
-      event_head_ = (event_head_ + 1) % kEventLogSize;
-      if (event_count_ < kEventLogSize) ++event_count_;
-    }
-    return s;
-  }
+  Status feedback(const State& x) noexcept;
 
   /// Event log: the last kEventLogSize steps that were not plain Solved steps (or had an input
   /// rejected), oldest first (i = 0 .. eventCount() - 1). Fixed storage, no allocation.
@@ -312,10 +225,7 @@ class PerceptiveController {
   }
 
   /// prepare() then feedback(x).
-  Status step(const State& x) noexcept {
-    prepare();
-    return feedback(x);
-  }
+  Status step(const State& x) noexcept;
 
   const Input& command() const noexcept { return command_; }
   /// Predicted state of node k (0..Horizon) of the current plan; its gamma is the thrust.
@@ -388,4 +298,123 @@ class PerceptiveController {
   int event_count_ = 0;
 };
 
+// The members that run the solver are defined out of the class, so that an explicit
+// instantiation declaration (below) keeps a translation unit from instantiating them: members
+// defined in the class are inline, and inline members are instantiated wherever they are used.
+
+template <int NumRotors, int NumPairs, int Horizon, bool StateDependentRates>
+PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::PerceptiveController(
+    const Config& config)
+    : model_(config.vehicle),
+      ocp_(model_, config.dt, config.substeps, config.weights, config.cameras, config.pairs),
+      rti_(ocp_, makeSettings(config)) {
+  if (config.terminal_fov != TerminalFov::Auto)
+    ocp_.setTerminalHoverFov(config.terminal_fov == TerminalFov::HoverAttitude);
+  for (int k = 0; k <= Horizon; ++k) setReference(k, ReferencePoint{});
+  for (int j = 0; j < NumPairs; ++j) setFeatureWorld(j, Eigen::Vector3d::UnitX());
+  if (config.max_plan_replay_steps < 0)
+    throw std::invalid_argument("max_plan_replay_steps: must be >= 0");
+  if (!(config.hover_fallback_time_constant > 0.0))
+    throw std::invalid_argument("hover_fallback_time_constant: must be > 0");
+  if (!std::isfinite(config.max_position_error))
+    throw std::invalid_argument("max_position_error: must be finite (<= 0 disables it)");
+  max_position_error_ = config.max_position_error;
+  max_plan_replay_steps_ = config.max_plan_replay_steps;
+  hover_tau_ = config.hover_fallback_time_constant;
+  model_.hoverThrusts(quatIdentity(), hover_thrusts_);
+  reset(Model::makeState(Eigen::Vector3d::Zero(), quatIdentity(), hover_thrusts_));
+}
+
+template <int NumRotors, int NumPairs, int Horizon, bool StateDependentRates>
+void PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::reset(
+    const State& x) {
+  rti_.initialize(x, Input::Zero());
+  command_.setZero();
+  prepared_ = false;
+}
+
+template <int NumRotors, int NumPairs, int Horizon, bool StateDependentRates>
+Status PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::prepare() noexcept {
+  for (int k = 0; k <= Horizon; ++k) {
+    for (int j = 0; j < NumPairs; ++j) {
+      params_[k].template segment<3>(Ocp::kPfeat + 6 * j) =
+          feature_p_[j] + (k * ocp_.dt()) * feature_v_[j];
+      params_[k].template segment<3>(Ocp::kPfeat + 6 * j + 3) = feature_v_[j];
+    }
+    if (max_position_error_ > 0.0) {
+      const Eigen::Vector3d plan_p = rti_.states()[k].template segment<3>(Model::kP);
+      const Eigen::Vector3d e = params_[k].template segment<3>(Ocp::kPp) - plan_p;
+      const double d = e.norm();
+      if (d > max_position_error_ && plan_p.allFinite()) {
+        Param clamped = params_[k];
+        clamped.template segment<3>(Ocp::kPp) = plan_p + (max_position_error_ / d) * e;
+        pending_events_ |= kReferenceClamped;
+        rti_.setParameter(k, clamped);
+        continue;
+      }
+    }
+    rti_.setParameter(k, params_[k]);
+  }
+  const Status s = rti_.prepare();
+  prepared_ = true;
+  info_.status = s;
+  return s;
+}
+
+template <int NumRotors, int NumPairs, int Horizon, bool StateDependentRates>
+Status PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::feedback(
+    const State& x) noexcept {
+  if (!prepared_) prepare();
+  prepared_ = false;
+  const Status s = rti_.feedback(x, command_);
+  const RtiInfo& ri = rti_.info();
+  info_.failed_steps = planUpdated(s) ? 0 : info_.failed_steps + 1;
+  info_.hover_fallback = info_.failed_steps > max_plan_replay_steps_;
+  if (info_.hover_fallback) hoverCommand(x);
+  // A plan that cannot be linearised is replaced by one at the measurement.
+  if ((s == Status::LinearizationFailed || info_.hover_fallback) && x.allFinite()) {
+    State xs = x;
+    xs.template segment<4>(Model::kQ).normalize();
+    if (xs.allFinite()) rti_.initialize(xs, Input::Zero());
+  }
+  info_.status = s;
+  info_.step = ++step_;
+  info_.fallback = info_.hover_fallback          ? Fallback::Hover
+                   : !planUpdated(s)             ? Fallback::PlanReplay
+                   : s == Status::SolvedSoftened ? Fallback::SoftenedFov
+                                                 : Fallback::None;
+  info_.rti = ri;
+  info_.prepare_time_us = ri.prepare_time_us;
+  info_.feedback_time_us = ri.feedback_time_us;
+  info_.qp_iterations = ri.qp_iterations + ri.prepare_qp_iterations;
+  info_.softened = ri.softened;
+  info_.slack_total = ri.slack_total;
+  info_.command_clipped = clipCommand(x);
+  unsigned ev = pending_events_;
+  pending_events_ = kEventNone;
+  if (s == Status::InvalidMeasurement) ev |= kMeasurementRejected;
+  if (ri.qp_status == qp::QpStatus::IterationLimit) ev |= kQpCapped;
+  if (info_.command_clipped) ev |= kCommandClipped;
+  info_.events = ev;
+  if (s != Status::Solved || ev != kEventNone) {
+    events_[event_head_] = {step_, s, info_.fallback, ev};
+    event_head_ = (event_head_ + 1) % kEventLogSize;
+    if (event_count_ < kEventLogSize) ++event_count_;
+  }
+  return s;
+}
+
+template <int NumRotors, int NumPairs, int Horizon, bool StateDependentRates>
+Status PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::step(
+    const State& x) noexcept {
+  prepare();
+  return feedback(x);
+}
 }  // namespace pnmpc
+
+// A build that compiles some configurations once (CMake target pnmpc_controllers, see
+// cmake/pnmpcControllers.cmake) names a file of `extern template class ...;` lines here; every
+// translation unit that includes this header then links to those instead of compiling its own.
+#ifdef PNMPC_PREBUILT_CONTROLLERS
+#include PNMPC_PREBUILT_CONTROLLERS
+#endif
