@@ -108,16 +108,17 @@ EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda) noexcept {
 // dimension ldx), L the leading n x n lower triangle of column-major L (leading dimension ld):
 // forward substitution four columns of L at a time, each block applied to every right-hand side
 // while it is in cache (about three times faster per vector than one solve per vector at
-// n = 80, and one pass over x per four columns of L when count = 1).
+// n = 80, and one pass over x per four columns of L when count = 1). dinv[j] = 1 / L(j, j):
+// multiplications instead of divisions (x0 .. x3 of a block depend on each other).
 template <typename Scalar>
-EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, Scalar* X, int ldx,
-                                                const int* cols, int count) noexcept {
+EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, const Scalar* dinv,
+                                                Scalar* X, int ldx, const int* cols,
+                                                int count) noexcept {
   int j = 0;
   for (; j + 4 <= n; j += 4) {
     const Scalar* c0 = L + static_cast<long>(j) * ld;
     const Scalar *c1 = c0 + ld, *c2 = c1 + ld, *c3 = c2 + ld;
-    const Scalar d0 = Scalar(1) / c0[j], d1 = Scalar(1) / c1[j + 1];
-    const Scalar d2 = Scalar(1) / c2[j + 2], d3 = Scalar(1) / c3[j + 3];
+    const Scalar d0 = dinv[j], d1 = dinv[j + 1], d2 = dinv[j + 2], d3 = dinv[j + 3];
     for (int r = 0; r < count; ++r) {
       Scalar* x = X + static_cast<long>(cols[r]) * ldx;
       const Scalar x0 = x[j] * d0;
@@ -135,7 +136,7 @@ EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, 
     const Scalar* c = L + static_cast<long>(j) * ld;
     for (int r = 0; r < count; ++r) {
       Scalar* x = X + static_cast<long>(cols[r]) * ldx;
-      const Scalar xj = x[j] / c[j];
+      const Scalar xj = x[j] * dinv[j];
       x[j] = xj;
       for (int i = j + 1; i < n; ++i) x[i] -= c[i] * xj;
     }
@@ -144,24 +145,28 @@ EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, 
 
 // x <- L^-1 x: the above for one vector.
 template <typename Scalar>
-inline void solveLowerInPlace(int n, const Scalar* L, int ld, Scalar* x) noexcept {
+inline void solveLowerInPlace(int n, const Scalar* L, int ld, const Scalar* dinv,
+                              Scalar* x) noexcept {
   const int first = 0;
-  solveLowerInPlaceColumns(n, L, ld, x, 0, &first, 1);
+  solveLowerInPlaceColumns(n, L, ld, dinv, x, 0, &first, 1);
 }
 
 // x <- U^-1 x for the leading n x n upper triangle of column-major U; backward substitution
 // four columns at a time. With U = L' stored explicitly this is the L^-T solve in the same
 // column-oriented form (a solve with L' read from L would need dot products: twice slower).
+// dinv[j] = 1 / U(j, j): each x_j waits for the one before it, and a division's latency is
+// three times a multiplication's.
 template <typename Scalar>
-EIGEN_DONT_INLINE void solveUpperInPlace(int n, const Scalar* U, int ld, Scalar* x) noexcept {
+EIGEN_DONT_INLINE void solveUpperInPlace(int n, const Scalar* U, int ld, const Scalar* dinv,
+                                         Scalar* x) noexcept {
   int j = n - 1;
   for (; j >= 3; j -= 4) {
     const Scalar* c3 = U + static_cast<long>(j) * ld;
     const Scalar *c2 = c3 - ld, *c1 = c2 - ld, *c0 = c1 - ld;
-    const Scalar x3 = x[j] / c3[j];
-    const Scalar x2 = (x[j - 1] - c3[j - 1] * x3) / c2[j - 1];
-    const Scalar x1 = (x[j - 2] - c3[j - 2] * x3 - c2[j - 2] * x2) / c1[j - 2];
-    const Scalar x0 = (x[j - 3] - c3[j - 3] * x3 - c2[j - 3] * x2 - c1[j - 3] * x1) / c0[j - 3];
+    const Scalar x3 = x[j] * dinv[j];
+    const Scalar x2 = (x[j - 1] - c3[j - 1] * x3) * dinv[j - 1];
+    const Scalar x1 = (x[j - 2] - c3[j - 2] * x3 - c2[j - 2] * x2) * dinv[j - 2];
+    const Scalar x0 = (x[j - 3] - c3[j - 3] * x3 - c2[j - 3] * x2 - c1[j - 3] * x1) * dinv[j - 3];
     x[j] = x3;
     x[j - 1] = x2;
     x[j - 2] = x1;
@@ -170,7 +175,7 @@ EIGEN_DONT_INLINE void solveUpperInPlace(int n, const Scalar* U, int ld, Scalar*
   }
   for (; j >= 0; --j) {
     const Scalar* c = U + static_cast<long>(j) * ld;
-    const Scalar xj = x[j] / c[j];
+    const Scalar xj = x[j] * dinv[j];
     x[j] = xj;
     for (int i = 0; i < j; ++i) x[i] -= c[i] * xj;
   }
@@ -207,10 +212,12 @@ class ActiveSetQp {
     H_.setZero(n, n);
     L_.setZero(n, n);
     Lt_.setZero(n, n);
+    Ldinv_.setZero(n);
     Q_.setZero(n, n);
     R_.setZero(n, n);
     A_.setZero(m, n);
     row_scale_.setZero(m);
+    bound_scale_.setOnes(m);
     row_cache_.setZero(n, m);
     row_cached_.setZero(m);
     batch_.setZero(m);
@@ -242,8 +249,6 @@ class ActiveSetQp {
     in_set_.setZero(n + m);
     lo_thr_.setZero(n + m);
     hi_thr_.setZero(n + m);
-    lo_inv_.setZero(n + m);
-    hi_inv_.setZero(n + m);
   }
 
   const QpSettings& settings() const noexcept { return settings_; }
@@ -295,10 +300,9 @@ class ActiveSetQp {
     if (!has_factor_) return finish(QpStatus::InvalidInput, t0);
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
-    for (int i = 0; i < m_; ++i) {
-      if (row_scale_(i) == 0) continue;  // zero rows keep their bounds unscaled
-      lbA_(i) *= row_scale_(i);
-      ubA_(i) *= row_scale_(i);
+    if (m_ > 0) {  // zero rows keep their bounds unscaled (bound_scale_ = 1)
+      lbA_.array() *= bound_scale_.array();
+      ubA_.array() *= bound_scale_.array();
     }
     prepareThresholds();
     info_.warm_started = has_ws_;
@@ -353,17 +357,20 @@ class ActiveSetQp {
         ubA.size() != m_) {
       return QpStatus::InvalidInput;
     }
-    if (!h.allFinite()) return QpStatus::InvalidInput;
     h_ = h;
     lb_ = lb;
     ub_ = ub;
     lbA_ = lbA;
     ubA_ = ubA;
-    // lo <= hi (false for NaN), lo < +inf, hi > -inf.
-    const bool ok =
-        (lb_.array() <= ub_.array() && lb_.array() < kInf && ub_.array() > -kInf).all() &&
-        (lbA_.array() <= ubA_.array() && lbA_.array() < kInf && ubA_.array() > -kInf).all();
-    return ok ? QpStatus::Optimal : QpStatus::InvalidInput;
+    // h finite: sum(0 h) = 0 (an Inf or NaN makes it NaN). Bounds: lo <= hi, lo < +inf and
+    // hi > -inf all hold iff hi - lo >= 0 (NaN for a NaN and for equal infinite bounds, -inf for
+    // lo = +inf or hi = -inf). Vectorised reductions; NaN propagates through the minimum.
+    if (!((h_.array() * Scalar(0)).sum() == Scalar(0))) return QpStatus::InvalidInput;
+    const Scalar gap = (ub_ - lb_).template minCoeff<Eigen::PropagateNaN>();
+    if (!(gap >= 0)) return QpStatus::InvalidInput;
+    if (m_ > 0 && !((ubA_ - lbA_).template minCoeff<Eigen::PropagateNaN>() >= 0))
+      return QpStatus::InvalidInput;
+    return QpStatus::Optimal;
   }
 
   // A_ = D A with D = diag(1 / |a_i|), in one pass over A (zero rows stay zero, their bounds
@@ -388,9 +395,11 @@ class ActiveSetQp {
         if (nrm <= zero_tol) {
           ++zero_rows_;
           row_scale_(i) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
+          bound_scale_(i) = 1;
           A_.row(i).setZero();
         } else {
           row_scale_(i) = Scalar(1) / nrm;
+          bound_scale_(i) = row_scale_(i);
           A_.row(i) = row_scale_(i) * A.row(i);
           lbA_(i) *= row_scale_(i);
           ubA_(i) *= row_scale_(i);
@@ -423,6 +432,7 @@ class ActiveSetQp {
         return QpStatus::NumericalFailure;
     }
     Lt_.template triangularView<Eigen::Upper>() = L_.transpose();
+    Ldinv_ = L_.diagonal().cwiseInverse();
     info_.regularisation = double(delta_);
     qr_valid_ = false;
     row_cached_.setZero();
@@ -446,10 +456,10 @@ class ActiveSetQp {
 
   // x <- L^-1 x and x <- L^-T x with the factor of H + delta I (x: a full-length Vector).
   void solveL(Vector& x) const noexcept {
-    detail::solveLowerInPlace(n_, L_.data(), int(L_.outerStride()), x.data());
+    detail::solveLowerInPlace(n_, L_.data(), int(L_.outerStride()), Ldinv_.data(), x.data());
   }
   void solveLt(Vector& x) const noexcept {
-    detail::solveUpperInPlace(n_, Lt_.data(), int(Lt_.outerStride()), x.data());
+    detail::solveUpperInPlace(n_, Lt_.data(), int(Lt_.outerStride()), Ldinv_.data(), x.data());
   }
 
   // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j. L^-1 a_i of a row is
@@ -461,7 +471,8 @@ class ActiveSetQp {
       v_.tail(k).setZero();
       v_(c) = Scalar(sign);
       const int ld = int(L_.outerStride());
-      detail::solveLowerInPlace(k, L_.data() + static_cast<long>(c) * ld + c, ld, v_.data() + c);
+      detail::solveLowerInPlace(k, L_.data() + static_cast<long>(c) * ld + c, ld, Ldinv_.data() + c,
+                                v_.data() + c);
       return;
     }
     const int i = c - n_;
@@ -633,8 +644,15 @@ class ActiveSetQp {
         ws_(c) = code;
       }
     };
-    for (int j = 0; j < n_; ++j) fix(j, lb_(j), ub_(j), false);
-    for (int i = 0; i < m_; ++i) fix(n_ + i, lbA_(i), ubA_(i), row_scale_(i) == 0);
+    // Most entries are inactive and stay so: only a zero row or lo = hi changes them.
+    for (int j = 0; j < n_; ++j) {
+      if (ws_(j) == kInactive && lb_(j) != ub_(j)) continue;
+      fix(j, lb_(j), ub_(j), false);
+    }
+    for (int i = 0; i < m_; ++i) {
+      if (ws_(n_ + i) == kInactive && lbA_(i) != ubA_(i)) continue;
+      fix(n_ + i, lbA_(i), ubA_(i), row_scale_(i) == 0);
+    }
     return unchanged;
   }
 
@@ -652,8 +670,9 @@ class ActiveSetQp {
       batch_(count++) = i;
     }
     if (count > 0) {
-      detail::solveLowerInPlaceColumns(n_, L_.data(), int(L_.outerStride()), row_cache_.data(),
-                                       int(row_cache_.outerStride()), batch_.data(), count);
+      detail::solveLowerInPlaceColumns(n_, L_.data(), int(L_.outerStride()), Ldinv_.data(),
+                                       row_cache_.data(), int(row_cache_.outerStride()),
+                                       batch_.data(), count);
     }
     for (int pass = 0; pass < 2; ++pass) {
       for (int c = 0; c < n_ + m_; ++c) {
@@ -732,18 +751,27 @@ class ActiveSetQp {
 
   // Most violated inactive constraint (relative violation); returns false if none.
   bool mostViolated(int* c_out, int* sign_out, Scalar* viol_out) const noexcept {
+    // Vectorised exit for the usual last call of a solve: no value beyond its threshold, in the
+    // working set or not. (A NaN in z is caught by the certificate in finish().)
+    Scalar beyond =
+        std::max((lo_thr_.head(n_) - z_).maxCoeff(), (z_ - hi_thr_.head(n_)).maxCoeff());
+    if (m_ > 0) {
+      beyond = std::max(
+          {beyond, (lo_thr_.tail(m_) - Az_).maxCoeff(), (Az_ - hi_thr_.tail(m_)).maxCoeff()});
+    }
+    if (!(beyond > 0)) return false;
     Scalar best = 0;
     int best_c = -1, best_sign = 0;
     auto consider = [&](int c, Scalar val, Scalar lo, Scalar hi) {
       if (val < lo_thr_(c)) {
-        const Scalar rel = (lo - val) * lo_inv_(c);
+        const Scalar rel = (lo - val) / tolScale(lo);
         if (rel > best) {
           best = rel;
           best_c = c;
           best_sign = 1;
         }
       } else if (val > hi_thr_(c)) {
-        const Scalar rel = (val - hi) * hi_inv_(c);
+        const Scalar rel = (val - hi) / tolScale(hi);
         if (rel > best) {
           best = rel;
           best_c = c;
@@ -764,18 +792,13 @@ class ActiveSetQp {
     return true;
   }
 
-  // Violation thresholds lo - tol max(1, |lo|), hi + tol max(1, |hi|) and the inverse scales
-  // 1 / max(1, |bound|) (0 for infinite bounds), per bound then row.
+  // Violation thresholds lo - tol max(1, |lo|) and hi + tol max(1, |hi|), per bound then row
+  // (infinite bounds give infinite thresholds).
   void prepareThresholds() noexcept {
     const Scalar tol = Scalar(settings_.feasibility_tol);
-    // Infinite bounds give infinite thresholds and a zero inverse scale (1 / inf).
-    lo_inv_.head(n_) = lb_.array().abs().max(Scalar(1)).inverse();
-    hi_inv_.head(n_) = ub_.array().abs().max(Scalar(1)).inverse();
     lo_thr_.head(n_) = lb_.array() - tol * lb_.array().abs().max(Scalar(1));
     hi_thr_.head(n_) = ub_.array() + tol * ub_.array().abs().max(Scalar(1));
     if (m_ > 0) {
-      lo_inv_.tail(m_) = lbA_.array().abs().max(Scalar(1)).inverse();
-      hi_inv_.tail(m_) = ubA_.array().abs().max(Scalar(1)).inverse();
       lo_thr_.tail(m_) = lbA_.array() - tol * lbA_.array().abs().max(Scalar(1));
       hi_thr_.tail(m_) = ubA_.array() + tol * ubA_.array().abs().max(Scalar(1));
     }
@@ -921,14 +944,14 @@ class ActiveSetQp {
     // whose finite bound overflowed in the scaling to unit norm (|bound| / |a| above the largest
     // double): a lower bound of +inf or an upper one of -inf holds for no finite z. (One that
     // became -inf or +inf on its relaxed side holds for every representable z and stays free.)
-    for (int i = 0; i < m_; ++i) {
-      if (row_scale_(i) != 0) {
-        if (lbA_(i) == kInf || ubA_(i) == -kInf) {
-          z_.setZero();
-          return QpStatus::Infeasible;
-        }
-        continue;
-      }
+    // (A zero row keeps its bounds unscaled, which loadVectors checked: never +inf / -inf. The
+    // bounds hold no NaN: vectorised reductions instead of a branch per row.)
+    if (m_ > 0 && (lbA_.maxCoeff() == kInf || ubA_.minCoeff() == -kInf)) {
+      z_.setZero();
+      return QpStatus::Infeasible;
+    }
+    for (int i = 0; zero_rows_ > 0 && i < m_; ++i) {
+      if (row_scale_(i) != 0) continue;
       const Scalar tol = Scalar(settings_.feasibility_tol);
       if (lbA_(i) > tol * tolScale(lbA_(i)) || ubA_(i) < -tol * tolScale(ubA_(i))) {
         z_.setZero();
@@ -1024,7 +1047,8 @@ class ActiveSetQp {
     if (st == QpStatus::Optimal) {
       const double ptol = 1e3 * settings_.feasibility_tol, dtol = settings_.optimality_tol;
       if (!(info_.primal_feasibility <= ptol) || !(info_.dual_feasibility <= dtol) ||
-          !(info_.stationarity <= dtol) || !(info_.complementarity <= dtol) || !z_.allFinite()) {
+          !(info_.stationarity <= dtol) || !(info_.complementarity <= dtol) ||
+          !((z_.array() * Scalar(0)).sum() == Scalar(0))) {  // z finite
         info_.status = st = QpStatus::NumericalFailure;
         qr_valid_ = false;
       }
@@ -1061,13 +1085,21 @@ class ActiveSetQp {
     tmp2_ += h_;
     tmp2_ -= yb_;
     tmp2_ -= tmp_;
+    // Relative violations (lo - val) / max(1, |lo|); an infinite bound has a zero inverse scale
+    // and lo - val = -inf, clipped to 0 (a non-finite z fails the finiteness check in finish()).
     Scalar primal = 0;
-    auto violation = [&](int c, Scalar val, Scalar lo, Scalar hi) {
-      if (val < lo) primal = std::max(primal, (lo - val) * lo_inv_(c));
-      if (val > hi) primal = std::max(primal, (val - hi) * hi_inv_(c));
-    };
-    for (int j = 0; j < n_; ++j) violation(j, z_(j), lb_(j), ub_(j));
-    for (int i = 0; i < m_; ++i) violation(n_ + i, Az_(i), lbA_(i), ubA_(i));
+    if (n_ > 0) {
+      primal = std::max(
+          {primal,
+           ((lb_ - z_).array().max(Scalar(0)) / lb_.array().abs().max(Scalar(1))).maxCoeff(),
+           ((z_ - ub_).array().max(Scalar(0)) / ub_.array().abs().max(Scalar(1))).maxCoeff()});
+    }
+    if (m_ > 0) {
+      primal = std::max(
+          {primal,
+           ((lbA_ - Az_).array().max(Scalar(0)) / lbA_.array().abs().max(Scalar(1))).maxCoeff(),
+           ((Az_ - ubA_).array().max(Scalar(0)) / ubA_.array().abs().max(Scalar(1))).maxCoeff()});
+    }
     for (int k = 0; k < q_; ++k) {  // unscale: A' yc = A_s' yc_s
       const int c = active_(k);
       if (c >= n_) yc_(c - n_) *= row_scale_(c - n_);
@@ -1099,12 +1131,14 @@ class ActiveSetQp {
   SquareMatrix H_, Q_, R_;
   SquareMatrix L_;         // H + delta I = L L' in the lower triangle (the upper one is stale)
   SquareMatrix Lt_;        // L' in the upper triangle, for the L^-T solves
+  Vector Ldinv_;           // 1 / diag(L): the triangular solves multiply instead of divide
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
   Eigen::Matrix<int, NC, 1> batch_;  // rows transformed together in rebuild()
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
-  ConstraintVector lo_thr_, hi_thr_, lo_inv_, hi_inv_;  // see prepareThresholds()
+  RowVector bound_scale_;  // row_scale_ with 1 for zero rows: the factor of the row bounds
+  ConstraintVector lo_thr_, hi_thr_;  // see prepareThresholds()
   Vector h_, h_eff_, lb_, ub_, z_, z_prev_, yb_, v_, w_, s_, d1_, r_, u_, tmp_, tmp2_;
   Vector res_, dz_, du_;  // iterative refinement
   Scalar v_norm2_ = 0;
