@@ -17,10 +17,17 @@ if(PNMPC_NATIVE)
   target_compile_options(pnmpc_dev_flags INTERFACE -march=native)
 endif()
 # PNMPC_SANITIZE: AddressSanitizer (with leak detection) and UndefinedBehaviorSanitizer, every
-# UB report fatal; -O1 -g (after the build type's flags, so they win) for usable reports.
+# UB report fatal; -O1 (after the build type's flags, so it wins) and line tables for usable
+# reports (full debug information doubles the compile time and adds nothing to a report).
 if(PNMPC_SANITIZE)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    set(pnmpc_debug_level -gline-tables-only)
+  else()
+    set(pnmpc_debug_level -g1)
+  endif()
   target_compile_options(pnmpc_dev_flags INTERFACE -fsanitize=address,undefined
-                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g)
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1
+                         ${pnmpc_debug_level})
   target_link_options(pnmpc_dev_flags INTERFACE -fsanitize=address,undefined)
 endif()
 

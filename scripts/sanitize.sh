@@ -1,37 +1,50 @@
 #!/usr/bin/env bash
-# The test suites that compile quickly, under AddressSanitizer (with leak detection) and
-# UndefinedBehaviorSanitizer, in their own build folder build-asan (GCC, -DPNMPC_SANITIZE=ON:
-# -O1 -g, every UB report fatal; a Debug build, so Eigen's assertions are on as well).
+# Test suites under AddressSanitizer (with leak detection) and UndefinedBehaviorSanitizer, in
+# their own build folder build-asan: clang (GCC's instrumentation of the same code compiles five
+# times slower), -DPNMPC_SANITIZE=ON (-O1, line tables, every UB report fatal), a Debug build so
+# that Eigen's assertions (index and size checks) are on as well.
+#   scripts/sanitize.sh          the suites the test command runs (scripts/test.sh): the QP
+#                                solver's (all seven) and the optimal-control core's (test_core)
+#   scripts/sanitize.sh --all    every test executable, pnmpc-qp and pnmpc-sim (target
+#                                pnmpc_tests); every test but the package test
+# The sanitizers cost about three times the compile time of a Release build: the whole suite
+# (each controller configuration about three CPU-minutes) does not fit in a CI run kept under
+# 20 minutes; the default set costs about 3 minutes on two cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-jobs=${PNMPC_JOBS:-1}
-# The test executables built and run here; ctest selects their tests by label (each discovered
+jobs=${PNMPC_JOBS:-$(nproc)}
+all=0
+[ "${1:-}" = "--all" ] && all=1
+# The test executables of the default run; ctest selects their tests by label (each discovered
 # test is labelled with its executable's name, tests/CMakeLists.txt).
 targets=(
   qp_random_test qp_solver_test qp_warm_test qp_alloc_test qp_maros_test qp_io_test
   qp_ipopt_test                                    # tests/qp (Ipopt: a test-only reference)
-  test_core test_core_ipopt                        # tests/core
-  test_model                                       # tests/model
-  test_perception_geometry test_marker_covariance test_feature_ekf  # tests/perception
-  test_sim_units                                   # tests/sim: parser, reference, plant, metrics
+  test_core                                        # tests/core (without the Ipopt comparison)
 )
-# Not here: tests/control (test_gtmr_ocp, test_closed_loop, test_gtmr_sqp_ipopt), test_sim (the
-# end-to-end tests, linked against pnmpc_sim_dispatch), pnmpc-sim and the package test. Each of
-# their translation units instantiates the full GTMR controller, which costs minutes of
-# compilation per configuration (several times more with the sanitizers) on this machine.
-# tests/vision is not here either (OpenCV's own code is not instrumented).
-CC=${CC:-gcc} CXX=${CXX:-g++} cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug \
-  -DPNMPC_SANITIZE=ON -DPNMPC_BUILD_BENCHMARKS=OFF -DPNMPC_SIM_NMPC=OFF
-known=$(cmake --build build-asan --target help)
-for t in "${targets[@]}"; do
-  if grep -qx "\.\.\. $t" <<<"$known"; then
-    cmake --build build-asan -j"$jobs" --target "$t"
-  else
-    echo "sanitize: target $t is not configured here (missing dependency), skipped"
-  fi
-done
-labels=$(IFS='|'; echo "${targets[*]}")
-cd build-asan
+selection=$(IFS=';'; echo "${targets[*]}")
+CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug \
+  -DPNMPC_SANITIZE=ON -DPNMPC_BUILD_BENCHMARKS=OFF "-DPNMPC_SIM_CONFIGS=4,2,20;6,2,20;6,3,20" \
+  "-DPNMPC_TEST_SELECTION=$selection"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+if [ $all = 1 ]; then
+  cmake --build build-asan -j"$jobs" --target pnmpc_tests
+  cd build-asan
+  ctest --output-on-failure -j"$jobs" -E '^package\.'
+  exit 0
+fi
+# One parallel build of the selection (target pnmpc_tests_selected, tests/CMakeLists.txt); the
+# tests of the executables that are configured here (Ipopt may be missing) run by label.
+cmake --build build-asan -j"$jobs" --target pnmpc_tests_selected
+built=()
+for t in "${targets[@]}"; do
+  if [ -n "$(find build-asan/tests -name "$t" -type f -perm -u+x -print -quit)" ]; then
+    built+=("$t")
+  else
+    echo "sanitize: $t is not configured here (missing dependency), skipped"
+  fi
+done
+labels=$(IFS='|'; echo "${built[*]}")
+cd build-asan
 ctest --output-on-failure -j"$jobs" -L "^($labels)\$"
