@@ -213,6 +213,7 @@ class ActiveSetQp {
     L_.setZero(n, n);
     Lt_.setZero(n, n);
     Ldinv_.setZero(n);
+    Rdinv_.setZero(n);
     Q_.setZero(n, n);
     R_.setZero(n, n);
     A_.setZero(m, n);
@@ -462,6 +463,13 @@ class ActiveSetQp {
     detail::solveUpperInPlace(n_, Lt_.data(), int(Lt_.outerStride()), Ldinv_.data(), x.data());
   }
 
+  // x.head(q_) <- R^-1 x.head(q_) with the working set's R (column-oriented, 1 / diag(R) kept
+  // by appendConstraint and removeConstraint).
+  template <typename V>
+  void solveR(V& x) const noexcept {
+    detail::solveUpperInPlace(q_, R_.data(), int(R_.outerStride()), Rdinv_.data(), x.data());
+  }
+
   // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j. L^-1 a_i of a row is
   // cached until the next factorisation: in hot-started sequences the same rows re-enter.
   void transformNormal(int c, int sign) noexcept {
@@ -520,6 +528,7 @@ class ActiveSetQp {
     Q_.col(q_) = w_ / wn;
     if (q_ > 0) R_.col(q_).head(q_) = d1_.head(q_);
     R_(q_, q_) = wn;
+    Rdinv_(q_) = Scalar(1) / wn;
     active_(q_) = c;
     active_sign_(q_) = static_cast<signed char>(sign);
     u_(q_) = multiplier;
@@ -558,6 +567,7 @@ class ActiveSetQp {
     --q_;
     R_.col(q_).setZero();
     R_.row(q_).setZero();
+    for (int j = k; j < q_; ++j) Rdinv_(j) = Scalar(1) / R_(j, j);
   }
 
   // ---- the primal-dual point of the working set ---------------------------------------------
@@ -579,7 +589,7 @@ class ActiveSetQp {
       w_ = -s_;
       w_.noalias() += Q1 * tmp2_.head(q_);
       u_out.head(q_) = tmp2_.head(q_);
-      R_.topLeftCorner(q_, q_).template triangularView<Eigen::Upper>().solveInPlace(u_out.head(q_));
+      solveR(u_out);
     } else {
       w_ = -s_;
     }
@@ -851,8 +861,7 @@ class ActiveSetQp {
         const bool dep = dependent(wn2);
         if (q_ > 0) {
           r_.head(q_) = d1_.head(q_);
-          R_.topLeftCorner(q_, q_).template triangularView<Eigen::Upper>().solveInPlace(
-              r_.head(q_));
+          solveR(r_);
         }
         // Dual ratio test over the inequalities of the working set.
         Scalar rmax = 0;
@@ -1132,6 +1141,7 @@ class ActiveSetQp {
   SquareMatrix L_;         // H + delta I = L L' in the lower triangle (the upper one is stale)
   SquareMatrix Lt_;        // L' in the upper triangle, for the L^-T solves
   Vector Ldinv_;           // 1 / diag(L): the triangular solves multiply instead of divide
+  Vector Rdinv_;           // 1 / diag(R) of the working set's QR
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
