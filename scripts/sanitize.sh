@@ -4,7 +4,9 @@
 # times slower), -DPNMPC_SANITIZE=ON (-O1, line tables, every UB report fatal), a Debug build so
 # that Eigen's assertions (index and size checks) are on as well.
 #   scripts/sanitize.sh          the suites the test command runs (scripts/test.sh): the QP
-#                                solver's (all seven) and the optimal-control core's (test_core)
+#                                solver's (but the allocation counts, which skip themselves
+#                                under the sanitizers, and the Ipopt comparison, whose time goes
+#                                into Ipopt) and the optimal-control core's (test_core)
 #   scripts/sanitize.sh --all    every test executable, pnmpc-qp and pnmpc-sim (target
 #                                pnmpc_tests); every test but the package test
 # The sanitizers cost about three times the compile time of a Release build: the whole suite
@@ -18,9 +20,8 @@ all=0
 # The test executables of the default run; ctest selects their tests by label (each discovered
 # test is labelled with its executable's name, tests/CMakeLists.txt).
 targets=(
-  qp_random_test qp_solver_test qp_warm_test qp_alloc_test qp_maros_test qp_io_test
-  qp_ipopt_test                                    # tests/qp (Ipopt: a test-only reference)
-  test_core                                        # tests/core (without the Ipopt comparison)
+  qp_random_test qp_solver_test qp_warm_test qp_maros_test qp_io_test  # tests/qp
+  test_core                                                            # tests/core
 )
 selection=$(IFS=';'; echo "${targets[*]}")
 CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug \

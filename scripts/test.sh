@@ -7,11 +7,11 @@ bash scripts/setup.sh
 jobs=$(nproc)
 # pnmpc-sim is compiled for the configurations its scenarios and tests use (a plain build
 # compiles all 18 of DESIGN.md); the controller configurations the tests, examples and pnmpc-sim
-# share are compiled once (pnmpc_controllers, cmake/pnmpcControllers.cmake). The controller
-# benchmarks (seven configurations) are left to scripts/bench.sh; the QP, core and model
-# benchmarks are built here.
+# share are compiled once (pnmpc_controllers, cmake/pnmpcControllers.cmake). The benchmarks are
+# left to scripts/bench.sh (which builds and runs all of them): with the sanitizer run below
+# they would take this command past 18 minutes on two cores.
 cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DPNMPC_WERROR=ON \
-  "-DPNMPC_SIM_CONFIGS=4,2,20;6,2,20;6,3,20" -DPNMPC_BUILD_CONTROLLER_BENCHMARKS=OFF
+  "-DPNMPC_SIM_CONFIGS=4,2,20;6,2,20;6,3,20" -DPNMPC_BUILD_BENCHMARKS=OFF
 cmake --build build-test -j"$jobs"
 bash scripts/check-format.sh
 (cd build-test && ctest --output-on-failure -j"$jobs")
