@@ -177,6 +177,26 @@ TEST(ScenarioParser, AnEmptyScenarioNamesTheRoot) {
   }
 }
 
+// Found by fuzz/fuzz_scenario (CI, session 4): a list as a key of a flow mapping
+// ("normal: ,[ 01-, 0]" inside {...}) made yaml-cpp throw its own TypedBadConversion out of the
+// unknown-key check.
+TEST(ScenarioParser, AListAsAKeyIsAScenarioError) {
+  std::string text = test::baseScenarioYaml("baseline", 1.0);
+  const std::string key = "normal: [-1, 0, 0]}";
+  const auto at = text.find(key);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, key.size(), "normal: ,[ 01-, 0]}");
+  try {
+    parseScenario(text, "key.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("key.yaml:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("key must be a name"), std::string::npos) << e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not a ScenarioError: " << e.what();
+  }
+}
+
 TEST(ScenarioParser, UnreadableFileIsAnError) {
   EXPECT_THROW(loadScenario("/nonexistent/scenario.yaml"), ScenarioError);
 }

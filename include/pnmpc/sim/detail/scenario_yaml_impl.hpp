@@ -345,12 +345,8 @@ inline ReferenceConfig readReference(const Field& f, const std::vector<MarkerCon
   return r;
 }
 
-}  // namespace detail
-
-/// Parses a scenario from YAML text; `file` names it in error messages.
-inline Scenario parseScenario(const std::string& yaml_text,
-                              const std::string& file = "<scenario>") {
-  using namespace detail;
+// parseScenario() without its last guard.
+inline Scenario parseScenarioUnguarded(const std::string& yaml_text, const std::string& file) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -426,6 +422,19 @@ inline Scenario parseScenario(const std::string& yaml_text,
   }
   m.finish({"seed", "plant", "wind", "estimate", "ekf", "initial"});
   return s;
+}
+}  // namespace detail
+
+/// Parses a scenario from YAML text; `file` names it in error messages. Every error is a
+/// ScenarioError (a yaml-cpp exception the field readers did not anticipate becomes one too).
+inline Scenario parseScenario(const std::string& yaml_text,
+                              const std::string& file = "<scenario>") {
+  try {
+    return detail::parseScenarioUnguarded(yaml_text, file);
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+    throw ScenarioError(file + ":" + std::to_string(line) + ": (yaml): " + e.msg, "(yaml)", line);
+  }
 }
 
 /// Reads and parses a scenario file.
