@@ -8,6 +8,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
+# PNMPC_FUZZ_RUNS=N: N executions per target instead of a time, so that with a fixed seed the run
+# is the same on every machine (a timed run explores as far as the machine's speed takes it: the
+# CI of session 4 met two old bugs that way). The test command uses it.
+limit=(-max_total_time="$seconds")
+[ -n "${PNMPC_FUZZ_RUNS:-}" ] && limit=(-runs="$PNMPC_FUZZ_RUNS")
 jobs=${PNMPC_JOBS:-1}
 targets=(fuzz_qp fuzz_qp_file fuzz_scenario)
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DPNMPC_BUILD_FUZZERS=ON \
@@ -30,7 +35,7 @@ for t in "${targets[@]}"; do
   [ "$t" = fuzz_scenario ] && extra=(-dict=fuzz/scenario.dict)
   echo "fuzz: $t for ${seconds}s (corpus ${dirs[*]})"
   rc=0
-  "build-fuzz/fuzz/$t" -max_total_time="$seconds" -seed="${PNMPC_FUZZ_SEED:-0}" -timeout=10 \
+  "build-fuzz/fuzz/$t" "${limit[@]}" -seed="${PNMPC_FUZZ_SEED:-0}" -timeout=10 \
     -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$art/" "${extra[@]}" "${dirs[@]}" >"$log" 2>&1 || rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
@@ -47,7 +52,9 @@ for t in "${targets[@]}"; do
   echo "$line"
   summary+="$line"$'\n'
 done
-echo "fuzz summary (${seconds}s per target):"
+what="${seconds}s"
+[ -n "${PNMPC_FUZZ_RUNS:-}" ] && what="$PNMPC_FUZZ_RUNS runs"
+echo "fuzz summary ($what per target):"
 printf '%s' "$summary"
 if [ ${#failed[@]} -gt 0 ]; then
   echo "fuzz: FAILED: ${failed[*]}"

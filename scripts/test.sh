@@ -18,6 +18,7 @@ bash scripts/check-format.sh
 # The QP and core suites again under AddressSanitizer and UndefinedBehaviorSanitizer (clang,
 # build-asan); scripts/sanitize.sh --all runs every test so (too long for CI).
 bash scripts/sanitize.sh
-# Bounded fuzzing of the QP solver, the .qp reader and the scenario parser (clang, libFuzzer);
-# scripts/fuzz.sh 600 is the long run.
-PNMPC_FUZZ_SEED=1 bash scripts/fuzz.sh 10
+# Bounded fuzzing of the QP solver, the .qp reader and the scenario parser (clang, libFuzzer):
+# a fixed seed and a fixed number of runs, the same on every machine; scripts/fuzz.sh 600 is the
+# long (timed) run.
+PNMPC_FUZZ_SEED=1 PNMPC_FUZZ_RUNS=2000 bash scripts/fuzz.sh
