@@ -279,6 +279,7 @@ class ActiveSetQp {
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
     if (!scaleRows(A)) return finish(QpStatus::InvalidInput, t0);
+    scaleRowBounds();
     prepareThresholds();
     st = factorise();
     if (st != QpStatus::Optimal) return finish(st, t0);
@@ -301,10 +302,7 @@ class ActiveSetQp {
     if (!has_factor_) return finish(QpStatus::InvalidInput, t0);
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
-    if (m_ > 0) {  // zero rows keep their bounds unscaled (bound_scale_ = 1)
-      lbA_.array() *= bound_scale_.array();
-      ubA_.array() *= bound_scale_.array();
-    }
+    scaleRowBounds();
     prepareThresholds();
     info_.warm_started = has_ws_;
     if (!has_ws_) ws_.setZero();
@@ -374,8 +372,8 @@ class ActiveSetQp {
     return QpStatus::Optimal;
   }
 
-  // A_ = D A with D = diag(1 / |a_i|), in one pass over A (zero rows stay zero, their bounds
-  // unscaled). Returns false when A has a non-finite entry.
+  // A_ = D A with D = diag(1 / |a_i|), in one pass over A (zero rows stay zero); bound_scale_
+  // for scaleRowBounds(). Returns false when A has a non-finite entry.
   template <typename DA>
   bool scaleRows(const Eigen::MatrixBase<DA>& A) noexcept {
     zero_rows_ = 0;
@@ -402,12 +400,17 @@ class ActiveSetQp {
           row_scale_(i) = Scalar(1) / nrm;
           bound_scale_(i) = row_scale_(i);
           A_.row(i) = row_scale_(i) * A.row(i);
-          lbA_(i) *= row_scale_(i);
-          ubA_(i) *= row_scale_(i);
         }
       }
       return true;
     }
+  }
+
+  // The row bounds in the scaling of A_ (zero rows keep theirs: bound_scale_ = 1).
+  void scaleRowBounds() noexcept {
+    if (m_ == 0) return;
+    lbA_.array() *= bound_scale_.array();
+    ubA_.array() *= bound_scale_.array();
   }
 
   // ---- factorisation of H -------------------------------------------------------------------
