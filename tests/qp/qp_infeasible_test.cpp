@@ -117,6 +117,44 @@ TEST(QpInfeasible, AHugeRowDoesNotMakeOrdinaryRowsZero) {
   EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
 }
 
+// Found by fuzz/fuzz_qp (finding 7, fuzz/corpus/fuzz_qp/finding7_cancellation.bin): rows 0
+// and 1 are parallel with opposite signs (a z >= -15.44 and -10 a z >= 170.7: infeasible), H is
+// semidefinite and z_3 is fixed at 1e150. The solver ended at z ~ (0, 108.6, -1.2e151, 1e150),
+// where both rows evaluate to 0 by cancellation of terms of 1e151 (rounding error ~1e136), and
+// the certificate read them as satisfied: Optimal. A row value is now trusted only up to its
+// rounding error, so such a point cannot pass as feasible. (The path to that point is the one of
+// the sanitized build and of builds without -march=native; GCC -O3 -march=native contracts the
+// products differently and ends in NumericalFailure with or without the fix.)
+template <class Qp>
+void checkCancellingRowsAreNotOptimal(Qp& s) {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(4, 4), A(3, 4);
+  H(0, 0) = 1.1382639408111572;
+  A << -108.64453125, 88.05078125, -7.19140625, -83.65234375, 1086.4453125, -880.5078125,
+      71.9140625, 836.5234375, 0, 0, 0, 0;
+  Eigen::VectorXd h = Eigen::VectorXd::Zero(4), lb(4), ub(4), lbA(3), ubA(3);
+  lbA << -15.439177766509591, 170.703125, -kInf;
+  ubA << kInf, kInf, kInf;
+  lb << 0, 0, -kInf, 1e150;
+  ub << 17.0703125, 108.64453125, kInf, 1e150;
+  const QpStatus st = s.solve(H, h, A, lb, ub, lbA, ubA);
+  EXPECT_NE(st, QpStatus::Optimal);
+  EXPECT_TRUE(st == QpStatus::Infeasible || st == QpStatus::NumericalFailure) << toString(st);
+  // The same contradiction at an ordinary scale (z_3 fixed at 1) is proven Infeasible, and
+  // consistent rows (-10 a z >= -170.7) are solved: the certificate is not stricter than needed.
+  lb(3) = ub(3) = 1;
+  EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
+  lbA(1) = -170.703125;
+  ASSERT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Optimal);
+  EXPECT_LT(s.info().maxResidual(), 1e-8);
+}
+
+TEST(QpInfeasible, RowValuesThatCancelDoNotCertifyAnInfeasiblePoint) {
+  ActiveSetQp<> dynamic_size(4, 3);
+  checkCancellingRowsAreNotOptimal(dynamic_size);
+  ActiveSetQp<4, 3> fixed_size;
+  checkCancellingRowsAreNotOptimal(fixed_size);
+}
+
 TEST(QpInfeasible, RandomInfeasibleFamiliesAreNeverOptimal) {
   // Random feasible QPs plus rows that no point of the box can satisfy, or pairs of rows that
   // contradict each other, hidden among the others.
