@@ -1109,17 +1109,25 @@ class ActiveSetQp {
     if (m_ > 0) {
       // A row value is known only to its rounding error, at most (n + 2) eps |a_i|_2 |z|_2 <=
       // (n + 2) eps sqrt(n) |z|_inf for the unit rows of A_ (n for the product, 2 for the
-      // scaling), and a violation is certified only up to it: it is added (to the nonzero
-      // rows). Without it a point of 1e151 whose row values cancel to 0 read as feasible (fuzz
-      // finding 7). For |z| ~ 10 and n = 80 it is ~1e-12, far below the gate.
-      const Scalar err = (n_ > 0 ? Scalar(n_ + 2) * Eigen::NumTraits<Scalar>::epsilon() *
-                                       std::sqrt(Scalar(n_)) * z_.cwiseAbs().maxCoeff()
-                                 : Scalar(0));
-      const auto row_err = err * (row_scale_.array() != Scalar(0)).template cast<Scalar>();
-      const auto below = ((lbA_ - Az_).array() + row_err).max(Scalar(0));
-      const auto above = ((Az_ - ubA_).array() + row_err).max(Scalar(0));
-      primal = std::max({primal, (below / lbA_.array().abs().max(Scalar(1))).maxCoeff(),
-                         (above / ubA_.array().abs().max(Scalar(1))).maxCoeff()});
+      // scaling), and a violation is certified only up to it. Without it a point of 1e151 whose
+      // row values cancel to 0 read as feasible (fuzz finding 7). For |z| ~ 10 and n = 80 it is
+      // ~1e-12: added to the largest violation (an upper bound of the per-row form); only where
+      // it matters is it added row by row (nonzero rows; the error is relative to the bound).
+      const Scalar err = Scalar(n_ + 2) * Eigen::NumTraits<Scalar>::epsilon() *
+                         std::sqrt(Scalar(n_)) * (n_ > 0 ? z_.cwiseAbs().maxCoeff() : Scalar(0));
+      if (!(err > Scalar(1e-9)) || zero_rows_ == m_) {  // NaN: the finiteness check fails
+        primal = std::max(
+            {primal,
+             ((lbA_ - Az_).array().max(Scalar(0)) / lbA_.array().abs().max(Scalar(1))).maxCoeff(),
+             ((Az_ - ubA_).array().max(Scalar(0)) / ubA_.array().abs().max(Scalar(1))).maxCoeff()});
+        if (zero_rows_ < m_) primal += err;
+      } else {
+        const auto row_err = err * (row_scale_.array() != Scalar(0)).template cast<Scalar>();
+        const auto below = ((lbA_ - Az_).array() + row_err).max(Scalar(0));
+        const auto above = ((Az_ - ubA_).array() + row_err).max(Scalar(0));
+        primal = std::max({primal, (below / lbA_.array().abs().max(Scalar(1))).maxCoeff(),
+                           (above / ubA_.array().abs().max(Scalar(1))).maxCoeff()});
+      }
     }
     for (int k = 0; k < q_; ++k) {  // unscale: A' yc = A_s' yc_s
       const int c = active_(k);
