@@ -7,9 +7,13 @@ include(GoogleTest)
 # tests of the executables it built (ctest -L). Target pnmpc_tests builds every test executable
 # and the tools the tests run (scripts/sanitize.sh builds only that).
 function(pnmpc_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "OWN_QP" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE pnmpc::core pnmpc_dev_flags GTest::gtest_main ${ARG_LIBS})
+  # OWN_QP: the test compiles the QP solver itself (EIGEN_RUNTIME_NO_MALLOC in its units).
+  if(NOT ARG_OWN_QP)
+    target_link_libraries(${name} PRIVATE pnmpc_qp_prebuilt)
+  endif()
   target_compile_definitions(${name} PRIVATE PNMPC_SHARED_DIR="${PNMPC_SHARED_DIR}")
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})

@@ -1,4 +1,4 @@
-pnmpc_add_test(test_core SOURCES test_core.cpp ${PNMPC_ALLOC_COUNTER})
+pnmpc_add_test(test_core OWN_QP SOURCES test_core.cpp ${PNMPC_ALLOC_COUNTER})
 
 find_package(PkgConfig)
 if(PkgConfig_FOUND)

@@ -414,34 +414,7 @@ class ActiveSetQp {
   }
 
   // ---- factorisation of H -------------------------------------------------------------------
-  QpStatus factorise() noexcept {
-    Scalar max_diag = 0;
-    for (int j = 0; j < n_; ++j) max_diag = std::max(max_diag, std::abs(H_(j, j)));
-    const Scalar scale = std::max(Scalar(1), max_diag);
-    delta_ = 0;
-    L_ = H_;
-    bool ok = detail::choleskyLower(n_, L_.data(), int(L_.outerStride()));
-    if (ok) {
-      // Treat near-singular pivots as singular: pivot^2 below 1e-10 * scale.
-      for (int j = 0; j < n_; ++j) {
-        if (!(L_(j, j) * L_(j, j) > Scalar(1e-10) * scale)) ok = false;
-      }
-    }
-    if (!ok) {
-      delta_ = Scalar(settings_.psd_regularisation) * scale;
-      if (!(delta_ > 0)) return QpStatus::NumericalFailure;
-      L_ = H_;
-      L_.diagonal().array() += delta_;
-      if (!detail::choleskyLower(n_, L_.data(), int(L_.outerStride())))
-        return QpStatus::NumericalFailure;
-    }
-    Lt_.template triangularView<Eigen::Upper>() = L_.transpose();
-    Ldinv_ = L_.diagonal().cwiseInverse();
-    info_.regularisation = double(delta_);
-    qr_valid_ = false;
-    row_cached_.setZero();
-    return QpStatus::Optimal;
-  }
+  QpStatus factorise() noexcept;
 
   // ---- constraint helpers -------------------------------------------------------------------
   Scalar lowerOf(int c) const noexcept { return c < n_ ? lb_(c) : lbA_(c - n_); }
@@ -640,34 +613,7 @@ class ActiveSetQp {
   // ---- working set bookkeeping ----------------------------------------------------------------
   // Make ws_ consistent with the current bounds. Returns true when nothing had to change and the
   // factorised set equals ws_ (the hot-start QR can be reused).
-  bool sanitiseWorkingSet() noexcept {
-    bool unchanged = true;
-    auto fix = [&](int c, Scalar lo, Scalar hi, bool zero_row) {
-      int code = ws_(c);
-      if (zero_row) {
-        code = kInactive;
-      } else if (lo == hi) {
-        code = kEquality;
-      } else if (code == kEquality || (code == kLower && lo == -kInf) ||
-                 (code == kUpper && hi == kInf)) {
-        code = kInactive;
-      }
-      if (code != ws_(c)) {
-        unchanged = false;
-        ws_(c) = code;
-      }
-    };
-    // Most entries are inactive and stay so: only a zero row or lo = hi changes them.
-    for (int j = 0; j < n_; ++j) {
-      if (ws_(j) == kInactive && lb_(j) != ub_(j)) continue;
-      fix(j, lb_(j), ub_(j), false);
-    }
-    for (int i = 0; i < m_; ++i) {
-      if (ws_(n_ + i) == kInactive && lbA_(i) != ubA_(i)) continue;
-      fix(n_ + i, lbA_(i), ubA_(i), row_scale_(i) == 0);
-    }
-    return unchanged;
-  }
+  bool sanitiseWorkingSet() noexcept;
 
   // Rebuild the QR factor for ws_: equalities first, then the stored inequalities; a dependent
   // entry is dropped from the set (an inconsistent dependent equality is found later as a
@@ -951,69 +897,7 @@ class ActiveSetQp {
   }
 
   // One full solve from ws_ (rebuilt unless reuse_factor), with proximal rounds for PSD H.
-  QpStatus run(bool reuse_factor) noexcept {
-    // Zero rows are checked directly: 0 in [lbA, ubA] or a one-line certificate. So are rows
-    // whose finite bound overflowed in the scaling to unit norm (|bound| / |a| above the largest
-    // double): a lower bound of +inf or an upper one of -inf holds for no finite z. (One that
-    // became -inf or +inf on its relaxed side holds for every representable z and stays free.)
-    // (A zero row keeps its bounds unscaled, which loadVectors checked: never +inf / -inf. The
-    // bounds hold no NaN: vectorised reductions instead of a branch per row.)
-    if (m_ > 0 && (lbA_.maxCoeff() == kInf || ubA_.minCoeff() == -kInf)) {
-      z_.setZero();
-      return QpStatus::Infeasible;
-    }
-    for (int i = 0; zero_rows_ > 0 && i < m_; ++i) {
-      if (row_scale_(i) != 0) continue;
-      const Scalar tol = Scalar(settings_.feasibility_tol);
-      if (lbA_(i) > tol * tolScale(lbA_(i)) || ubA_(i) < -tol * tolScale(ubA_(i))) {
-        z_.setZero();
-        return QpStatus::Infeasible;
-      }
-    }
-    info_.factorisation_reused = reuse_factor;
-    if (!reuse_factor) {
-      rebuild();
-      syncWorkingSetCodes();
-    }
-    refreshInSet();
-    h_eff_ = h_;
-    if (delta_ > 0) {
-      // First proximal centre: the previous solution when hot, else the origin.
-      if (!reuse_factor)
-        z_prev_.setZero();
-      else
-        z_prev_ = z_;
-      h_eff_.noalias() -= delta_ * z_prev_;
-    }
-    QpStatus st = QpStatus::Optimal;
-    for (int round = 0;; ++round) {
-      info_.proximal_iterations = round + 1;
-      computePoint();
-      dropNegativeMultipliers();
-      st = iterate();
-      // Refinement: the working set drifts from n_k'z = b_k through round-off in long runs;
-      // recompute its exact point and resume the iterations if anything became violated.
-      for (int refine = 0; st == QpStatus::Optimal && refine < 3 && workingSetDrift(); ++refine) {
-        computePoint();
-        dropNegativeMultipliers();
-        st = iterate();
-      }
-      if (st != QpStatus::Optimal || delta_ == 0) break;
-      const Scalar step = (z_ - z_prev_).template lpNorm<Eigen::Infinity>();
-      const Scalar ref = std::max({Scalar(1), h_.template lpNorm<Eigen::Infinity>(),
-                                   (H_ * z_).template lpNorm<Eigen::Infinity>()});
-      if (delta_ * step <= Scalar(settings_.proximal_tol) * ref) break;
-      if (round + 1 >= settings_.max_proximal_iterations || outOfBudget()) {
-        st = QpStatus::IterationLimit;
-        break;
-      }
-      z_prev_ = z_;
-      h_eff_ = h_;
-      h_eff_.noalias() -= delta_ * z_prev_;
-    }
-    has_ws_ = true;
-    return st;
-  }
+  QpStatus run(bool reuse_factor) noexcept;
 
   // True when an entry of the working set is off its bound by more than the tolerance.
   bool workingSetDrift() const noexcept {
@@ -1038,36 +922,7 @@ class ActiveSetQp {
     info_.regularisation = double(delta_);
   }
 
-  QpStatus finish(QpStatus st, Clock::time_point t0) noexcept {
-    if (has_factor_) ensureAz();
-    info_.status = st;
-    if (st == QpStatus::InvalidInput) {
-      info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-      return st;
-    }
-    if (st == QpStatus::NumericalFailure && !has_factor_) {
-      has_ws_ = false;
-      info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-      return st;
-    }
-    computeOutputs();
-    if (st == QpStatus::NumericalFailure || st == QpStatus::Infeasible) {
-      // Do not warm start from a broken state.
-      qr_valid_ = false;
-    }
-    // Never label a point Optimal that fails the certificate.
-    if (st == QpStatus::Optimal) {
-      const double ptol = 1e3 * settings_.feasibility_tol, dtol = settings_.optimality_tol;
-      if (!(info_.primal_feasibility <= ptol) || !(info_.dual_feasibility <= dtol) ||
-          !(info_.stationarity <= dtol) || !(info_.complementarity <= dtol) ||
-          !((z_.array() * Scalar(0)).sum() == Scalar(0))) {  // z finite
-        info_.status = st = QpStatus::NumericalFailure;
-        qr_valid_ = false;
-      }
-    }
-    info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-    return st;
-  }
+  QpStatus finish(QpStatus st, Clock::time_point t0) noexcept;
 
   // Duals (unscaled), objective and scaled KKT residuals of the current point.
   void computeOutputs() noexcept {
@@ -1177,4 +1032,173 @@ class ActiveSetQp {
   WorkingSet ws_, in_set_;
 };
 
+// ---- out-of-class members: the solver proper. Defined outside the class so that they are not
+// implicitly inline: an `extern template` declaration (PNMPC_PREBUILT_QP, below) then keeps
+// every translation unit that includes this header from instantiating them again.
+
+template <int NV, int NC, typename Scalar>
+QpStatus ActiveSetQp<NV, NC, Scalar>::factorise() noexcept {
+  Scalar max_diag = 0;
+  for (int j = 0; j < n_; ++j) max_diag = std::max(max_diag, std::abs(H_(j, j)));
+  const Scalar scale = std::max(Scalar(1), max_diag);
+  delta_ = 0;
+  L_ = H_;
+  bool ok = detail::choleskyLower(n_, L_.data(), int(L_.outerStride()));
+  if (ok) {
+    // Treat near-singular pivots as singular: pivot^2 below 1e-10 * scale.
+    for (int j = 0; j < n_; ++j) {
+      if (!(L_(j, j) * L_(j, j) > Scalar(1e-10) * scale)) ok = false;
+    }
+  }
+  if (!ok) {
+    delta_ = Scalar(settings_.psd_regularisation) * scale;
+    if (!(delta_ > 0)) return QpStatus::NumericalFailure;
+    L_ = H_;
+    L_.diagonal().array() += delta_;
+    if (!detail::choleskyLower(n_, L_.data(), int(L_.outerStride())))
+      return QpStatus::NumericalFailure;
+  }
+  Lt_.template triangularView<Eigen::Upper>() = L_.transpose();
+  Ldinv_ = L_.diagonal().cwiseInverse();
+  info_.regularisation = double(delta_);
+  qr_valid_ = false;
+  row_cached_.setZero();
+  return QpStatus::Optimal;
+}
+
+template <int NV, int NC, typename Scalar>
+bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
+  bool unchanged = true;
+  auto fix = [&](int c, Scalar lo, Scalar hi, bool zero_row) {
+    int code = ws_(c);
+    if (zero_row) {
+      code = kInactive;
+    } else if (lo == hi) {
+      code = kEquality;
+    } else if (code == kEquality || (code == kLower && lo == -kInf) ||
+               (code == kUpper && hi == kInf)) {
+      code = kInactive;
+    }
+    if (code != ws_(c)) {
+      unchanged = false;
+      ws_(c) = code;
+    }
+  };
+  // Most entries are inactive and stay so: only a zero row or lo = hi changes them.
+  for (int j = 0; j < n_; ++j) {
+    if (ws_(j) == kInactive && lb_(j) != ub_(j)) continue;
+    fix(j, lb_(j), ub_(j), false);
+  }
+  for (int i = 0; i < m_; ++i) {
+    if (ws_(n_ + i) == kInactive && lbA_(i) != ubA_(i)) continue;
+    fix(n_ + i, lbA_(i), ubA_(i), row_scale_(i) == 0);
+  }
+  return unchanged;
+}
+
+template <int NV, int NC, typename Scalar>
+QpStatus ActiveSetQp<NV, NC, Scalar>::run(bool reuse_factor) noexcept {
+  // Zero rows are checked directly: 0 in [lbA, ubA] or a one-line certificate. So are rows
+  // whose finite bound overflowed in the scaling to unit norm (|bound| / |a| above the largest
+  // double): a lower bound of +inf or an upper one of -inf holds for no finite z. (One that
+  // became -inf or +inf on its relaxed side holds for every representable z and stays free.)
+  // (A zero row keeps its bounds unscaled, which loadVectors checked: never +inf / -inf. The
+  // bounds hold no NaN: vectorised reductions instead of a branch per row.)
+  if (m_ > 0 && (lbA_.maxCoeff() == kInf || ubA_.minCoeff() == -kInf)) {
+    z_.setZero();
+    return QpStatus::Infeasible;
+  }
+  for (int i = 0; zero_rows_ > 0 && i < m_; ++i) {
+    if (row_scale_(i) != 0) continue;
+    const Scalar tol = Scalar(settings_.feasibility_tol);
+    if (lbA_(i) > tol * tolScale(lbA_(i)) || ubA_(i) < -tol * tolScale(ubA_(i))) {
+      z_.setZero();
+      return QpStatus::Infeasible;
+    }
+  }
+  info_.factorisation_reused = reuse_factor;
+  if (!reuse_factor) {
+    rebuild();
+    syncWorkingSetCodes();
+  }
+  refreshInSet();
+  h_eff_ = h_;
+  if (delta_ > 0) {
+    // First proximal centre: the previous solution when hot, else the origin.
+    if (!reuse_factor)
+      z_prev_.setZero();
+    else
+      z_prev_ = z_;
+    h_eff_.noalias() -= delta_ * z_prev_;
+  }
+  QpStatus st = QpStatus::Optimal;
+  for (int round = 0;; ++round) {
+    info_.proximal_iterations = round + 1;
+    computePoint();
+    dropNegativeMultipliers();
+    st = iterate();
+    // Refinement: the working set drifts from n_k'z = b_k through round-off in long runs;
+    // recompute its exact point and resume the iterations if anything became violated.
+    for (int refine = 0; st == QpStatus::Optimal && refine < 3 && workingSetDrift(); ++refine) {
+      computePoint();
+      dropNegativeMultipliers();
+      st = iterate();
+    }
+    if (st != QpStatus::Optimal || delta_ == 0) break;
+    const Scalar step = (z_ - z_prev_).template lpNorm<Eigen::Infinity>();
+    const Scalar ref = std::max({Scalar(1), h_.template lpNorm<Eigen::Infinity>(),
+                                 (H_ * z_).template lpNorm<Eigen::Infinity>()});
+    if (delta_ * step <= Scalar(settings_.proximal_tol) * ref) break;
+    if (round + 1 >= settings_.max_proximal_iterations || outOfBudget()) {
+      st = QpStatus::IterationLimit;
+      break;
+    }
+    z_prev_ = z_;
+    h_eff_ = h_;
+    h_eff_.noalias() -= delta_ * z_prev_;
+  }
+  has_ws_ = true;
+  return st;
+}
+
+template <int NV, int NC, typename Scalar>
+QpStatus ActiveSetQp<NV, NC, Scalar>::finish(QpStatus st, Clock::time_point t0) noexcept {
+  if (has_factor_) ensureAz();
+  info_.status = st;
+  if (st == QpStatus::InvalidInput) {
+    info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    return st;
+  }
+  if (st == QpStatus::NumericalFailure && !has_factor_) {
+    has_ws_ = false;
+    info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    return st;
+  }
+  computeOutputs();
+  if (st == QpStatus::NumericalFailure || st == QpStatus::Infeasible) {
+    // Do not warm start from a broken state.
+    qr_valid_ = false;
+  }
+  // Never label a point Optimal that fails the certificate.
+  if (st == QpStatus::Optimal) {
+    const double ptol = 1e3 * settings_.feasibility_tol, dtol = settings_.optimality_tol;
+    if (!(info_.primal_feasibility <= ptol) || !(info_.dual_feasibility <= dtol) ||
+        !(info_.stationarity <= dtol) || !(info_.complementarity <= dtol) ||
+        !((z_.array() * Scalar(0)).sum() == Scalar(0))) {  // z finite
+      info_.status = st = QpStatus::NumericalFailure;
+      qr_valid_ = false;
+    }
+  }
+  info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  return st;
+}
+
 }  // namespace pnmpc::qp
+
+// Linking pnmpc's internal library pnmpc_qp_prebuilt (cmake/pnmpcControllers.cmake) defines
+// PNMPC_PREBUILT_QP: the dynamic-size solver, which the controllers and most tests use, is then
+// compiled once there instead of in every translation unit (~10 CPU-s each at -O3). A consumer
+// of the installed headers does not define it and instantiates what it uses.
+#ifdef PNMPC_PREBUILT_QP
+extern template class pnmpc::qp::ActiveSetQp<Eigen::Dynamic, Eigen::Dynamic, double>;
+#endif
