@@ -3,6 +3,7 @@
 // (the loop API is noexcept: an exception would terminate the test binary).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -307,8 +308,8 @@ TEST(BadInput, HardFovImpossibleAtTheStartIsRelaxedAndTheViolationShrinks) {
   EXPECT_EQ(L.ctrl.info().fallback, Fallback::SoftenedFov);
   EXPECT_GT(L.ctrl.info().slack_total, 0.0);
   EXPECT_TRUE(L.logged(Status::SolvedSoftened));
-  // The relaxed plans pull the marker back towards the FoV: one slack per row type is shared by
-  // all nodes (docs/core.md), so the recovery is gradual, not a minimum-time manoeuvre.
+  // After 3 s the marker's violation is smaller than at the start. This is not a recovery: the
+  // vehicle is falling by then (see the disabled test below, an open bug).
   const Eigen::Vector3d marker(1.5, 0.0, 0.0);
   auto violation = [&] {
     const Eigen::Matrix3d R = quatToRotation(L.x.segment<4>(Gtmr<4>::kQ));
@@ -319,6 +320,29 @@ TEST(BadInput, HardFovImpossibleAtTheStartIsRelaxedAndTheViolationShrinks) {
   const double v0 = violation();
   for (int i = 0; i < 1500; ++i) L.step();
   EXPECT_LT(violation(), 0.8 * v0) << "from " << v0;
+}
+
+// OPEN BUG (session 5, docs/robustness.md "Known limits"; present at the session-5 start,
+// 0423844): from the infeasible start above, the relaxed (softened) plans tilt the quad to keep
+// the ground marker in view; it passes 57 deg of tilt at 0.4 s, flips at ~1.4 s and falls
+// (z = -142 m after 6 s, one in three steps a QP failure with the hover fallback). Measured
+// the same with slack_penalty from 30 to 1e4, with per-group slacks for the first nodes and
+// with a trust region on the softened step; slack_penalty 0.3 stays at the hover without
+// recovering. Enable this test with the fix: flying safely comes before visibility.
+TEST(BadInput, DISABLED_HardFovImpossibleAtTheStartNeverEndsInAFall) {
+  C::Config cfg = config();
+  cfg.qp_max_iterations = 1000;
+  Loop L(cfg);
+  L.ctrl.setFeatureWorld(1, Eigen::Vector3d(1.5, 0.0, 0.0));
+  double z_min = L.x(2), tilt_max = 0.0;
+  for (int i = 0; i < 3000; ++i) {  // 6 s
+    L.step();
+    const Eigen::Matrix3d R = quatToRotation(L.x.segment<4>(Gtmr<4>::kQ));
+    z_min = std::min(z_min, L.x(2));
+    tilt_max = std::max(tilt_max, std::acos(std::min(1.0, R(2, 2))));
+  }
+  EXPECT_GT(z_min, 0.5) << "altitude kept";
+  EXPECT_LT(tilt_max, 60.0 * kPi / 180.0) << "attitude kept";
 }
 
 TEST(BadInput, HardFovImpossibleWithoutSofteningReplaysThenHovers) {
