@@ -9,6 +9,8 @@ foreach(t qp_random_test qp_solver_test)
   target_compile_options(${t} PRIVATE ${PNMPC_QP_GCC_FIX})
 endforeach()
 pnmpc_add_test(qp_warm_test SOURCES qp_warm_test.cpp)
+# Regression inputs written by the solver itself (writeQp), kept beside the tests.
+target_compile_definitions(qp_warm_test PRIVATE PNMPC_QP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 pnmpc_add_test(qp_alloc_test OWN_QP SOURCES qp_alloc_test.cpp ${PNMPC_ALLOC_COUNTER})
 foreach(t qp_warm_test qp_alloc_test)
   target_compile_options(${t} PRIVATE ${PNMPC_QP_GCC_FIX})

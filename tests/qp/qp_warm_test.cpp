@@ -3,10 +3,12 @@
 // solve, fewer iterations.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <memory>
 #include <random>
 
 #include "pnmpc/core/qp/active_set.hpp"
+#include "pnmpc/core/qp/qp_io.hpp"
 #include "pnmpc/core/qp/qp_sequence.hpp"
 #include "qp/qp_test_util.hpp"
 
@@ -89,6 +91,53 @@ TEST(QpWarmStart, UserWorkingSetWarmStartsASolve) {
   ASSERT_EQ(b.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
   EXPECT_FALSE(b.info().warm_started);
   EXPECT_EQ(b.info().iterations, a.info().iterations);
+}
+
+// The softened QP of an infeasible-FoV start (128 variables, 252 rows; written by writeQp from
+// the closed loop of BadInput's infeasible start, session 5) with the working set it was warm
+// started from: the iterations end at a point with primal and complementarity residuals of
+// ~7e-6, which the certificate rejects (NumericalFailure), while a cold start solves it to
+// 3e-11. A warm start must not fail where a cold one succeeds: the solver retries cold.
+TEST(QpWarmStart, AWarmStartThatBreaksDownIsRetriedCold) {
+  QpData d;
+  std::string error;
+  ASSERT_TRUE(readQp(std::string(PNMPC_QP_TEST_DATA) + "/warm_start_breakdown.qp", d, &error))
+      << error;
+  std::ifstream f(std::string(PNMPC_QP_TEST_DATA) + "/warm_start_breakdown.ws");
+  Eigen::VectorXi ws(d.H.rows() + d.A.rows());
+  for (int i = 0; i < ws.size(); ++i) ASSERT_TRUE(static_cast<bool>(f >> ws(i)));
+  const int n = int(d.H.rows()), m = int(d.A.rows());
+  ActiveSetQp<> cold(n, m);
+  ASSERT_EQ(cold.solve(d.H, d.g, d.A, d.lb, d.ub, d.lbA, d.ubA), QpStatus::Optimal);
+  // The retry shares the cap with the failed start (435 + 647 changes here): bounded time first.
+  ActiveSetQp<> capped(n, m);
+  ASSERT_TRUE(capped.setWorkingSet(ws));
+  const QpStatus capped_status = capped.solve(d.H, d.g, d.A, d.lb, d.ub, d.lbA, d.ubA);
+  EXPECT_LE(capped.info().iterations, capped.settings().max_iterations);
+  if (capped.info().retried_cold) {
+    EXPECT_TRUE(capped_status == QpStatus::Optimal || capped_status == QpStatus::IterationLimit)
+        << toString(capped_status);
+  }
+  ActiveSetQp<> warm(n, m);
+  warm.settings().max_iterations = 3000;
+  ASSERT_TRUE(warm.setWorkingSet(ws));
+  ASSERT_EQ(warm.solve(d.H, d.g, d.A, d.lb, d.ub, d.lbA, d.ubA), QpStatus::Optimal);
+  EXPECT_TRUE(warm.info().warm_started);
+  EXPECT_LT(warm.info().maxResidual(), 1e-8);
+  EXPECT_NEAR(warm.info().objective, cold.info().objective, 1e-9 * std::abs(cold.info().objective));
+  EXPECT_LE(warm.info().iterations, warm.settings().max_iterations) << "one cap for both starts";
+  // Without the retry the warm start reports the breakdown; it never returns Optimal at the
+  // rejected point.
+  ActiveSetQp<> no_retry(n, m);
+  no_retry.settings().retry_cold = false;
+  no_retry.settings().max_iterations = 3000;
+  ASSERT_TRUE(no_retry.setWorkingSet(ws));
+  const QpStatus st = no_retry.solve(d.H, d.g, d.A, d.lb, d.ub, d.lbA, d.ubA);
+  if (st == QpStatus::Optimal) {
+    EXPECT_LT(no_retry.info().maxResidual(), 1e-6);
+  }
+  EXPECT_FALSE(no_retry.info().retried_cold);
+  EXPECT_EQ(warm.info().retried_cold, st != QpStatus::Optimal);
 }
 
 TEST(QpWarmStart, Ts2msSequenceHotAndWarmMatchUrefWithFewerIterations) {

@@ -287,7 +287,7 @@ class ActiveSetQp {
     info_.warm_started = has_ws_;
     if (!has_ws_) ws_.setZero();
     sanitiseWorkingSet();
-    return finish(run(/*reuse_factor=*/false), t0);
+    return retryCold(finish(run(/*reuse_factor=*/false), t0), t0);
   }
 
   /// Hot start: H and A of the last solve(); h and all bounds may change. Reuses the Cholesky
@@ -307,7 +307,7 @@ class ActiveSetQp {
     info_.warm_started = has_ws_;
     if (!has_ws_) ws_.setZero();
     const bool unchanged = sanitiseWorkingSet();
-    return finish(run(/*reuse_factor=*/unchanged && qr_valid_), t0);
+    return retryCold(finish(run(/*reuse_factor=*/unchanged && qr_valid_), t0), t0);
   }
 
   /// Primal solution z.
@@ -923,6 +923,11 @@ class ActiveSetQp {
   }
 
   QpStatus finish(QpStatus st, Clock::time_point t0) noexcept;
+  // A warm or hot start that ended in NumericalFailure, solved again from the empty working set
+  // (settings_.retry_cold): a stale working set can lead the iterations to a point the
+  // certificate rejects where a cold start does not (the softened QP of an infeasible-FoV start,
+  // session 5: primal and complementarity residuals 7e-6 warm, 3e-11 cold).
+  QpStatus retryCold(QpStatus st, Clock::time_point t0) noexcept;
 
   // Duals (unscaled), objective and scaled KKT residuals of the current point.
   void computeOutputs() noexcept {
@@ -1191,6 +1196,19 @@ QpStatus ActiveSetQp<NV, NC, Scalar>::finish(QpStatus st, Clock::time_point t0) 
   }
   info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
   return st;
+}
+
+template <int NV, int NC, typename Scalar>
+QpStatus ActiveSetQp<NV, NC, Scalar>::retryCold(QpStatus st, Clock::time_point t0) noexcept {
+  if (st != QpStatus::NumericalFailure || !settings_.retry_cold || !info_.warm_started ||
+      !has_factor_ || outOfBudget()) {
+    return st;
+  }
+  ws_.setZero();
+  has_ws_ = false;
+  qr_valid_ = false;
+  info_.retried_cold = true;
+  return finish(run(/*reuse_factor=*/false), t0);
 }
 
 }  // namespace pnmpc::qp

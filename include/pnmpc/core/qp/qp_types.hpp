@@ -46,6 +46,9 @@ struct QpSettings {
   double dependency_tol = 1e-10;      ///< |projected normal| / |normal| below this: dependent
   double proximal_tol = 1e-11;        ///< stop proximal iterations at this relative step
   int max_proximal_iterations = 200;  ///< outer proximal-point iterations for singular H
+  /// A warm or hot start that ends in NumericalFailure is solved again from the empty working
+  /// set, within the same iteration cap and time budget (QpInfo::retried_cold).
+  bool retry_cold = true;
 };
 
 /// Statistics of the last solve. Residuals are computed on the scaled problem (rows of unit
@@ -64,6 +67,7 @@ struct QpInfo {
   double objective = 0.0;             ///< 1/2 z'Hz + h'z with the original H
   bool warm_started = false;          ///< started from a stored working set
   bool factorisation_reused = false;  ///< hot start: Cholesky and working-set QR kept
+  bool retried_cold = false;          ///< the warm/hot start failed; solved again cold
 
   double maxResidual() const noexcept {
     double r = stationarity;
