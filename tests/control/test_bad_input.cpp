@@ -325,10 +325,11 @@ TEST(BadInput, HardFovImpossibleAtTheStartIsRelaxedAndTheViolationShrinks) {
 // OPEN BUG (session 5, docs/robustness.md "Known limits"; present at the session-5 start,
 // 0423844): from the infeasible start above, the relaxed (softened) plans tilt the quad to keep
 // the ground marker in view; it passes 57 deg of tilt at 0.4 s, flips at ~1.4 s and falls
-// (z = -142 m after 6 s, one in three steps a QP failure with the hover fallback). Measured
-// the same with slack_penalty from 30 to 1e4, with per-group slacks for the first nodes and
-// with a trust region on the softened step; slack_penalty 0.3 stays at the hover without
-// recovering. Enable this test with the fix: flying safely comes before visibility.
+// (z = -142 m after 6 s). Measured the same with slack_penalty from 30 to 1e4, with
+// per-group slacks for the first nodes and with a trust region on the softened step;
+// slack_penalty 0.3 stays at the hover without recovering. The QP failures that came with it
+// (one step in three) were a warm-start breakdown, fixed by the QP's cold retry; the fall is
+// not. Enable this test with the fix: flying safely comes before visibility.
 TEST(BadInput, DISABLED_HardFovImpossibleAtTheStartNeverEndsInAFall) {
   C::Config cfg = config();
   cfg.qp_max_iterations = 1000;
