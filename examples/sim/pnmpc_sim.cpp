@@ -95,7 +95,8 @@ int main(int argc, char** argv) {
               << sum.solve_time_us.p95 << "  p99 " << sum.solve_time_us.p99 << "  max "
               << sum.solve_time_us.max << "\n"
               << "  qp_failures            " << sum.qp_failures << " (softened steps "
-              << sum.softened_steps << ")\n";
+              << sum.softened_steps << ", visibility-recovery steps " << sum.recovery_steps
+              << ")\n";
     for (std::size_t k = 0; k < sum.pairs.size(); ++k) {
       const PairSummary& p = sum.pairs[k];
       std::cout << "  pair " << k << ": reprojection px  Sigma_M " << p.reproj_paper.mean << " +- "

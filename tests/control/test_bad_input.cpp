@@ -299,56 +299,143 @@ TEST(BadInput, OutlierDetectionIsGatedByTheFeatureEkf) {
 
 // ---- infeasible constraints and capped solvers --------------------------------------------
 
-TEST(BadInput, HardFovImpossibleAtTheStartIsRelaxedAndTheViolationShrinks) {
-  C::Config cfg = config();
-  cfg.qp_max_iterations = 1000;
-  Loop L(cfg);
-  L.ctrl.setFeatureWorld(1, Eigen::Vector3d(1.5, 0.0, 0.0));  // 56 deg off the down axis
-  EXPECT_EQ(L.step(), Status::SolvedSoftened);
-  EXPECT_EQ(L.ctrl.info().fallback, Fallback::SoftenedFov);
-  EXPECT_GT(L.ctrl.info().slack_total, 0.0);
-  EXPECT_TRUE(L.logged(Status::SolvedSoftened));
-  // After 3 s the marker's violation is smaller than at the start. This is not a recovery: the
-  // vehicle is falling by then (see the disabled test below, an open bug).
-  const Eigen::Vector3d marker(1.5, 0.0, 0.0);
-  auto violation = [&] {
-    const Eigen::Matrix3d R = quatToRotation(L.x.segment<4>(Gtmr<4>::kQ));
-    const Eigen::Vector3d s =
-        featureInCamera(L.ctrl.ocp().pairExtrinsics(1), L.x.segment<3>(0), R, marker);
-    return Camera(test::downCamera()).fov().violation(s);
-  };
-  const double v0 = violation();
-  for (int i = 0; i < 1500; ++i) L.step();
-  EXPECT_LT(violation(), 0.8 * v0) << "from " << v0;
+// The true FoV violation of pair j at the plant's state (the tightened FoV of the OCP):
+// max(|x/z| - tan a_h, |y/z| - tan a_v), <= 0 in view, +inf behind the camera.
+double trueViolation(const Loop& L, int j, const Eigen::Vector3d& feature) {
+  const Eigen::Matrix3d R = quatToRotation(L.x.segment<4>(Gtmr<4>::kQ));
+  const Eigen::Vector3d s =
+      featureInCamera(L.ctrl.ocp().pairExtrinsics(j), L.x.segment<3>(0), R, feature);
+  return L.ctrl.ocp().pairFov(j).violation(s);
 }
 
-// OPEN BUG (session 5, docs/robustness.md "Known limits"; present at the session-5 start,
-// 0423844): from the infeasible start above, the relaxed (softened) plans tilt the quad to keep
-// the ground marker in view; it passes 57 deg of tilt at 0.4 s, flips at ~1.4 s and falls
-// (z = -142 m after 6 s). Measured the same with slack_penalty from 30 to 1e4, with
-// per-group slacks for the first nodes and with a trust region on the softened step;
-// slack_penalty 0.3 stays at the hover without recovering. The QP failures that came with it
-// (one step in three) were a warm-start breakdown, fixed by the QP's cold retry; the fall is
-// not. Enable this test with the fix: flying safely comes before visibility.
-TEST(BadInput, DISABLED_HardFovImpossibleAtTheStartNeverEndsInAFall) {
+double tiltOf(const C::State& x) {
+  return std::acos(std::min(1.0, quatToRotation(x.segment<4>(Gtmr<4>::kQ))(2, 2)));
+}
+
+// The catalogue's infeasible start: the ground marker 56 deg off the down camera's axis (a
+// normalised violation of 1.05). Visibility recovery (Config::fov_recovery_threshold) gives the
+// pair a funnel instead of hard rows: the first step is a plain solve, and the marker is in view
+// within 3 s without relaxed plans, tilt or loss of altitude.
+TEST(BadInput, HardFovImpossibleAtTheStartIsRecoveredThroughAFunnel) {
+  Loop L;
+  const Eigen::Vector3d marker(1.5, 0.0, 0.0);
+  L.ctrl.setFeatureWorld(1, marker);
+  EXPECT_EQ(L.step(), Status::Solved);
+  const ControllerInfo& info = L.ctrl.info();
+  EXPECT_EQ(info.fallback, Fallback::FovRecovery);
+  EXPECT_EQ(info.recovering_pairs, 2u);
+  EXPECT_GT(info.fov_violation, 1.0);
+  EXPECT_NE(info.events & kFovRecovery, 0u);
+  EXPECT_TRUE(L.loggedEvent(kFovRecovery));
+  // The funnel: pair 1's row bound shrinks along the horizon, pair 0 keeps its hard rows.
+  for (int k = 1; k <= C::kHorizon; ++k) {
+    EXPECT_LE(L.ctrl.ocp().pairFovRelaxation(1, k), L.ctrl.ocp().pairFovRelaxation(1, k - 1));
+    EXPECT_EQ(L.ctrl.ocp().pairFovRelaxation(0, k), 0.0);
+  }
+  EXPECT_GT(L.ctrl.ocp().pairFovRelaxation(1, 0), 0.5);
+  int softened = 0, failed = 0;
+  double tilt_max = 0.0, z_min = L.x(2), late_violation = -kInf;
+  for (int i = 1; i < 3000; ++i) {  // 6 s
+    const Status s = L.step();
+    softened += L.ctrl.info().softened ? 1 : 0;
+    failed += planUpdated(s) ? 0 : 1;
+    tilt_max = std::max(tilt_max, tiltOf(L.x));
+    z_min = std::min(z_min, L.x(2));
+    if (i >= 1500) late_violation = std::max(late_violation, trueViolation(L, 1, marker));
+  }
+  EXPECT_EQ(softened, 0);
+  EXPECT_EQ(failed, 0);
+  EXPECT_LT(tilt_max, 20.0 * kPi / 180.0);
+  EXPECT_GT(z_min, 0.95);
+  EXPECT_LE(late_violation, 1e-3) << "in view from 3 s on";
+  EXPECT_LE(trueViolation(L, 0, kWall), 1e-3) << "the wall marker kept";
+  EXPECT_EQ(L.ctrl.info().recovering_pairs, 0u) << "the funnel has closed";
+  EXPECT_EQ(L.ctrl.info().fallback, Fallback::None);
+  EXPECT_LT(L.x.segment<3>(Gtmr<4>::kV).norm(), 0.02) << "at rest";
+  EXPECT_LT((L.x.segment<3>(0) - L.ref.p).norm(), 1.0) << "near the reference";
+}
+
+// The same start answered by the exact L1 relaxation alone (recovery off), as before the funnel:
+// the first step is relaxed and reported so.
+TEST(BadInput, HardFovImpossibleAtTheStartWithoutRecoveryIsRelaxed) {
   C::Config cfg = config();
   cfg.qp_max_iterations = 1000;
+  cfg.fov_recovery_threshold = 0.0;
   Loop L(cfg);
   L.ctrl.setFeatureWorld(1, Eigen::Vector3d(1.5, 0.0, 0.0));
-  double z_min = L.x(2), tilt_max = 0.0;
-  for (int i = 0; i < 3000; ++i) {  // 6 s
-    L.step();
-    const Eigen::Matrix3d R = quatToRotation(L.x.segment<4>(Gtmr<4>::kQ));
-    z_min = std::min(z_min, L.x(2));
-    tilt_max = std::max(tilt_max, std::acos(std::min(1.0, R(2, 2))));
-  }
-  EXPECT_GT(z_min, 0.5) << "altitude kept";
-  EXPECT_LT(tilt_max, 60.0 * kPi / 180.0) << "attitude kept";
+  EXPECT_EQ(L.step(), Status::SolvedSoftened);
+  EXPECT_EQ(L.ctrl.info().fallback, Fallback::SoftenedFov);
+  EXPECT_EQ(L.ctrl.info().recovering_pairs, 0u);
+  EXPECT_GT(L.ctrl.info().slack_total, 0.0);
+  EXPECT_TRUE(L.logged(Status::SolvedSoftened));
 }
+
+// Session 5's open bug, fixed: from an infeasible start the relaxed (L1) plans tilted the quad
+// to bring the marker into view at the first nodes, which accelerated it away from the marker;
+// it flipped at 1.4 s and fell (z = -142 m after 6 s). Flying safely comes before visibility:
+// from every infeasible start below the vehicle stays level and at altitude, and regains
+// visibility where the feature is in front of the camera. A feature behind its camera (the
+// last two) is not chased: the pair has no rows until it is in front again, and the vehicle
+// holds the reference.
+struct InfeasibleStart {
+  const char* name;
+  int pair;
+  Eigen::Vector3d feature;
+  bool regained;  // in view at the end
+};
+
+class InfeasibleFovStart : public ::testing::TestWithParam<int> {};
+
+const std::vector<InfeasibleStart>& infeasibleStarts() {
+  static const std::vector<InfeasibleStart> cases = {
+      {"ground marker 56 deg off the down axis", 1, {1.5, 0.0, 0.0}, true},
+      {"ground marker 63 deg off, sideways", 1, {0.0, -2.0, 0.0}, true},
+      {"ground marker 72 deg off", 1, {3.0, 0.0, 0.0}, true},
+      {"ground marker 80 deg off, diagonal", 1, {4.0, 4.0, 0.0}, true},
+      {"marker above the down camera", 1, {0.0, 0.0, 3.0}, false},
+      {"wall marker behind the front camera", 0, {-6.0, 0.0, 1.0}, false},
+  };
+  return cases;
+}
+
+TEST_P(InfeasibleFovStart, NeverEndsInAFall) {
+  const InfeasibleStart& c = infeasibleStarts()[GetParam()];
+  SCOPED_TRACE(c.name);
+  Loop L;
+  L.ctrl.setFeatureWorld(c.pair, c.feature);
+  double z_min = L.x(2), tilt_max = 0.0, dist_max = 0.0;
+  int failed = 0, hover = 0;
+  for (int i = 0; i < 4000; ++i) {  // 8 s
+    const Status s = L.step();
+    failed += planUpdated(s) ? 0 : 1;
+    hover += L.ctrl.info().fallback == Fallback::Hover ? 1 : 0;
+    z_min = std::min(z_min, L.x(2));
+    tilt_max = std::max(tilt_max, tiltOf(L.x));
+    dist_max = std::max(dist_max, (L.x.segment<3>(0) - L.ref.p).norm());
+  }
+  EXPECT_GT(z_min, 0.95) << "altitude kept";
+  EXPECT_LT(tilt_max, 20.0 * kPi / 180.0) << "attitude kept";
+  EXPECT_LT(dist_max, (c.feature - L.ref.p).norm()) << "no runaway: nearer than the feature";
+  // The default cap (200 changes) stops a softened QP of the diagonal case once (replayed).
+  EXPECT_LE(failed, 5);
+  EXPECT_EQ(hover, 0);
+  EXPECT_LT(L.x.segment<3>(Gtmr<4>::kV).norm(), 0.5) << "settling";
+  if (c.regained) {
+    EXPECT_LE(trueViolation(L, c.pair, c.feature), 1e-3) << "back in view";
+  } else {
+    EXPECT_EQ(trueViolation(L, c.pair, c.feature), kInf) << "still behind the camera";
+    EXPECT_NE(L.ctrl.info().recovering_pairs & (1u << c.pair), 0u);
+    EXPECT_LT((L.x.segment<3>(0) - L.ref.p).norm(), 0.05) << "holding the reference";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BadInput, InfeasibleFovStart,
+                         ::testing::Range(0, static_cast<int>(infeasibleStarts().size())));
 
 TEST(BadInput, HardFovImpossibleWithoutSofteningReplaysThenHovers) {
   C::Config cfg = config();
   cfg.rti.soften = false;
+  cfg.fov_recovery_threshold = 0.0;  // neither relaxation nor recovery
   Loop L(cfg);
   L.ctrl.setFeatureWorld(1, Eigen::Vector3d(1.5, 0.0, 0.0));
   // Infeasibility is proven, or the QP stops at its cap with a row-violating iterate.

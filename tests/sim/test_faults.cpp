@@ -95,9 +95,10 @@ TEST_P(Faults, VisibilityKeptBoundsHeldErrorBounded) {
   opt.progress = false;
   const Summary sum = sim.run(opt);
   std::printf(
-      "fault | %s | fov_max %.3f | visible %.3f | rmse %.3f m | qp_failures %ld | softened %ld\n",
+      "fault | %s | fov_max %.3f | visible %.3f | rmse %.3f m | qp_failures %ld | softened %ld | "
+      "recovery %ld\n",
       f.name, sum.fov_max_violation, sum.visible_fraction, sum.position_rmse, sum.qp_failures,
-      sum.softened_steps);
+      sum.softened_steps, sum.recovery_steps);
   EXPECT_LE(sum.fov_max_violation, 0.0);
   EXPECT_EQ(sum.thrust_bound_violation, 0.0);
   EXPECT_EQ(sum.rate_bound_violation, 0.0);

@@ -18,6 +18,7 @@ TEST(Metrics, KnownAnswersOnASyntheticLog) {
     r.solve_time_us = k + 1;                      // 1 .. 100
     r.failure = k == 10 || k == 20;
     r.softened = k == 30;
+    r.recovering = k >= 40 && k < 43;
     PairRecord a, b;
     a.fov_violation = (k - 50) / 100.0;  // max 0.49, visible for k <= 50
     a.reproj_paper = 1.0;
@@ -37,6 +38,7 @@ TEST(Metrics, KnownAnswersOnASyntheticLog) {
   EXPECT_DOUBLE_EQ(s.solve_time_us.max, 100.0);
   EXPECT_EQ(s.qp_failures, 2);
   EXPECT_EQ(s.softened_steps, 1);
+  EXPECT_EQ(s.recovery_steps, 3);
   EXPECT_DOUBLE_EQ(s.thrust_bound_violation, 0.25);
   EXPECT_DOUBLE_EQ(s.rate_bound_violation, 1.5);
   EXPECT_NEAR(s.fov_max_violation, 0.49, 1e-12);

@@ -13,6 +13,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -40,6 +41,7 @@ struct ReferencePoint {
 enum class Fallback {
   None,         ///< the hard QP was solved; the plan is new
   SoftenedFov,  ///< the hard QP was infeasible; FoV rows relaxed (exact L1), plan new
+  FovRecovery,  ///< a feature far out of view: its plan must end in view (terminal rows only)
   PlanReplay,   ///< no new plan: the previous plan's input for this sample is replayed
   Hover,        ///< replay exhausted: u_0 steers the thrusts to level hover
 };
@@ -50,6 +52,8 @@ inline const char* toString(Fallback f) noexcept {
       return "None";
     case Fallback::SoftenedFov:
       return "SoftenedFov";
+    case Fallback::FovRecovery:
+      return "FovRecovery";
     case Fallback::PlanReplay:
       return "PlanReplay";
     case Fallback::Hover:
@@ -68,6 +72,7 @@ enum ControllerEvent : unsigned {
   kQpCapped = 1u << 4,             ///< the QP stopped at its iteration cap or time budget
   kCommandClipped = 1u << 5,       ///< u_0 was clipped into the rate bounds
   kReferenceClamped = 1u << 6,     ///< a node's reference was pulled to max_position_error
+  kFovRecovery = 1u << 7,          ///< a pair's visibility is being recovered (see Config)
 };
 
 /// One entry of the controller's event log (steps that were not a plain Solved step).
@@ -92,6 +97,10 @@ struct ControllerInfo {
   bool command_clipped = false;  ///< u_0 was outside the rate bounds at the measured gamma
   bool hover_fallback = false;   ///< no usable plan: u_0 steers the thrusts to hover
   int failed_steps = 0;          ///< consecutive steps without a new plan
+  unsigned recovering_pairs = 0;  ///< bit j: pair j in visibility recovery this step
+  /// Largest max(|x/z| - tan a_h, |y/z| - tan a_v) over the FoV-constrained pairs at the state
+  /// the plan starts from (<= 0: all in view; +inf: a feature behind its camera).
+  double fov_violation = 0.0;
   RtiInfo rti;                   ///< the driver's own statistics
 };
 
@@ -110,6 +119,8 @@ class PerceptiveController {
   static constexpr int kNumRotors = NumRotors;
   static constexpr double kMinFeatureDepth = 1e-3;  ///< [m] along the optical axis
   static constexpr int kEventLogSize = 64;
+  static constexpr double kMaxRecoveryHorizons = 8.0;  ///< slowest recovery funnel
+  static_assert(NumPairs <= 32, "ControllerInfo::recovering_pairs holds 32 pairs");
 
   struct Config {
     GtmrParameters vehicle;
@@ -133,6 +144,14 @@ class PerceptiveController {
     /// Terminal FoV rows at the hover attitude (Auto: when the vehicle is under-actuated);
     /// see GtmrOcp::setTerminalHoverFov.
     TerminalFov terminal_fov = TerminalFov::Auto;
+    /// Visibility recovery: a pair whose feature is farther out of view than this at the state
+    /// the plan starts from (max(|x/z| - tan a_h, |y/z| - tan a_v), the FoV's normalised
+    /// violation) keeps only its terminal FoV rows until the feature is back in view: the plan
+    /// may pass out of view and must end in view. Without it the stage rows of the first nodes
+    /// cannot hold, and the relaxed (L1) plans minimise the violation at the first nodes by
+    /// tilting as fast as the rotors allow, which from a large violation flips the vehicle
+    /// (docs/robustness.md). <= 0: off.
+    double fov_recovery_threshold = 0.1;
     RtiSettings rti;  ///< advanced: shift strategy, QP start, softening penalty
   };
 
@@ -254,6 +273,74 @@ class PerceptiveController {
     return s;
   }
 
+  // Visibility recovery per pair, from the state the plan starts from. A pair whose feature is
+  // more than the threshold out of view gets a funnel: its FoV rows (multiplied form) may
+  // exceed 0 by m0 (1 - (t / T)^2) at time t after the start, m0 the largest row at the start,
+  // so the plan must bring the feature into view within T rather than at the first nodes, where
+  // it cannot (the quadratic start leaves the vehicle the time to accelerate). When the state is
+  // above the funnel (the vehicle fell behind) the funnel's clock is set back to where it meets
+  // the state; a step whose plan needed the L1 relaxation on top of the funnel slows it
+  // (T x 1.5, up to kMaxRecoveryHorizons horizons). It closes at T.
+  void updateRecovery() noexcept {
+    const State& x0 = rti_.states()[0];
+    const Quat q = x0.template segment<4>(Model::kQ);
+    const bool usable = x0.template head<7>().allFinite() && q.norm() > 0.5;
+    const Eigen::Matrix3d R = usable ? quatToRotation(q.normalized()) : Eigen::Matrix3d::Identity();
+    const double dt = ocp_.dt(), T0 = Horizon * dt;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    double worst = -std::numeric_limits<double>::infinity();
+    unsigned rec = 0;
+    for (int j = 0; j < NumPairs; ++j) {
+      double& t = recovery_time_[j];
+      double& m0 = recovery_m0_[j];
+      double& T = recovery_T_[j];
+      if (!ocp_.pairConstrained(j) || !usable || fov_recovery_threshold_ <= 0.0) t = -1.0;
+      if (ocp_.pairConstrained(j) && usable) {
+        const Eigen::Vector3d s = featureInCamera(ocp_.pairExtrinsics(j),
+                                                  x0.template segment<3>(Model::kP), R,
+                                                  feature_p_[j]);
+        const double v = ocp_.pairFov(j).violation(s);
+        worst = std::max(worst, v);
+        if (fov_recovery_threshold_ > 0.0) {
+          typename FieldOfView::Rows rows;
+          ocp_.pairFov(j).rows(s, rows);
+          const double m = rows.maxCoeff();
+          if (t >= T) t = -1.0;  // the funnel has closed
+          if (!(s.z() > 0.0)) {
+            // Behind the camera the rows' linearisation points the plan at the feature (to
+            // shorten the negative depth) rather than turning the camera: no rows (cost terms
+            // only) until the feature is in front of the camera again.
+            t = 0.0;
+            m0 = kInf;
+            T = T0;
+          } else if (t < 0.0 && v > fov_recovery_threshold_) {  // start
+            t = 0.0;
+            m0 = m;
+            T = T0;
+          } else if (t >= 0.0 && m0 == kInf) {  // in front again: a funnel from here
+            t = 0.0;
+            m0 = m;
+            T = T0;
+          } else if (t >= 0.0 && m > funnel(m0, t, T)) {  // behind: the funnel waits
+            t = m >= m0 ? 0.0 : T * std::sqrt(1.0 - m / m0);
+            m0 = std::max(m0, m);
+          }
+        }
+      }
+      for (int k = 0; k <= Horizon; ++k)
+        ocp_.setPairFovRelaxation(j, k, t >= 0.0 ? funnel(m0, t + k * dt, T) : 0.0);
+      if (t >= 0.0) rec |= 1u << j;
+    }
+    // No constrained pair: nothing out of view.
+    info_.fov_violation = worst == -std::numeric_limits<double>::infinity() ? 0.0 : worst;
+    recovering_ = rec;
+  }
+  static double funnel(double m0, double t, double T) noexcept {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const double r = t / T;
+    return m0 == kInf ? kInf : r >= 1.0 ? 0.0 : m0 * (1.0 - r * r);
+  }
+
   // First-order steering of every thrust towards its level-hover value.
   void hoverCommand(const State& x) noexcept {
     for (int i = 0; i < NumRotors; ++i) {
@@ -288,6 +375,12 @@ class PerceptiveController {
   Thrusts hover_thrusts_ = Thrusts::Zero();
   int max_plan_replay_steps_ = 10;
   double max_position_error_ = 1.0;
+  double fov_recovery_threshold_ = 0.1;
+  double step_time_ = 0.002;  // time between feedback calls as the plan sees it [s]
+  unsigned recovering_ = 0;
+  // Per pair: time since the recovery funnel started (< 0: none) and its initial row value.
+  std::array<double, (NumPairs > 0 ? NumPairs : 1)> recovery_time_{}, recovery_m0_{},
+      recovery_T_{};
   double hover_tau_ = 0.1;
   ControllerInfo info_;
   bool prepared_ = false;
@@ -319,6 +412,10 @@ PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::Percept
   if (!std::isfinite(config.max_position_error))
     throw std::invalid_argument("max_position_error: must be finite (<= 0 disables it)");
   max_position_error_ = config.max_position_error;
+  if (!(config.fov_recovery_threshold == config.fov_recovery_threshold))
+    throw std::invalid_argument("fov_recovery_threshold: must not be NaN (<= 0 disables it)");
+  fov_recovery_threshold_ = config.fov_recovery_threshold;
+  step_time_ = config.sample_time < 0.5 * config.dt ? config.sample_time : config.dt;
   max_plan_replay_steps_ = config.max_plan_replay_steps;
   hover_tau_ = config.hover_fallback_time_constant;
   model_.hoverThrusts(quatIdentity(), hover_thrusts_);
@@ -329,6 +426,11 @@ template <int NumRotors, int NumPairs, int Horizon, bool StateDependentRates>
 void PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::reset(
     const State& x) {
   rti_.initialize(x, Input::Zero());
+  recovering_ = 0;
+  for (int j = 0; j < NumPairs; ++j) {
+    recovery_time_[j] = -1.0;
+    for (int k = 0; k <= Horizon; ++k) ocp_.setPairFovRelaxation(j, k, 0.0);
+  }
   command_.setZero();
   prepared_ = false;
 }
@@ -355,6 +457,7 @@ Status PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::
     }
     rti_.setParameter(k, params_[k]);
   }
+  updateRecovery();
   const Status s = rti_.prepare();
   prepared_ = true;
   info_.status = s;
@@ -379,8 +482,20 @@ Status PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::
   }
   info_.status = s;
   info_.step = ++step_;
+  info_.recovering_pairs = recovering_;
+  for (int j = 0; j < NumPairs; ++j) {
+    if (recovery_time_[j] < 0.0) continue;
+    recovery_time_[j] += step_time_;
+    // Softened on top of the funnel: it closes too fast for this vehicle; slow it down.
+    if (ri.softened && recovery_T_[j] < kMaxRecoveryHorizons * Horizon * ocp_.dt()) {
+      const double T = std::min(1.5 * recovery_T_[j], kMaxRecoveryHorizons * Horizon * ocp_.dt());
+      recovery_time_[j] *= T / recovery_T_[j];  // same point of the funnel
+      recovery_T_[j] = T;
+    }
+  }
   info_.fallback = info_.hover_fallback          ? Fallback::Hover
                    : !planUpdated(s)             ? Fallback::PlanReplay
+                   : recovering_ != 0            ? Fallback::FovRecovery
                    : s == Status::SolvedSoftened ? Fallback::SoftenedFov
                                                  : Fallback::None;
   info_.rti = ri;
@@ -395,6 +510,7 @@ Status PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::
   if (s == Status::InvalidMeasurement) ev |= kMeasurementRejected;
   if (ri.qp_status == qp::QpStatus::IterationLimit) ev |= kQpCapped;
   if (info_.command_clipped) ev |= kCommandClipped;
+  if (recovering_ != 0) ev |= kFovRecovery;
   info_.events = ev;
   if (s != Status::Solved || ev != kEventNone) {
     events_[event_head_] = {step_, s, info_.fallback, ev};

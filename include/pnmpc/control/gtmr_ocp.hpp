@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <limits>
 #include <stdexcept>
@@ -167,6 +168,19 @@ class GtmrOcp {
   }
   bool pairActive(int j) const noexcept { return active_[j]; }
 
+  /// Visibility recovery of pair j: its FoV rows at node k become row <= r (rows in the
+  /// multiplied form, metres; r >= 0), a bound the controller shrinks along the horizon so that a
+  /// plan from a state far outside the FoV, where the rows of the first nodes cannot hold, brings
+  /// the feature into view over time instead of at once
+  /// (PerceptiveController::Config::fov_recovery_threshold). 0, the default: the hard rows;
+  /// +infinity: no rows.
+  void setPairFovRelaxation(int j, int k, double r) noexcept {
+    relax_[j][k] = r > 0.0 ? r : 0.0;
+  }
+  double pairFovRelaxation(int j, int k) const noexcept { return relax_[j][k]; }
+  /// The pair has FoV rows at all (PairConfig::fov_constraint) and is active.
+  bool pairConstrained(int j) const noexcept { return fov_enabled_[j] && active_[j]; }
+
   /// Terminal FoV rows at the hover attitude (the terminal heading, no roll or pitch) instead of
   /// the terminal attitude. An under-actuated vehicle (allocation rank < 6) can only hover level;
   /// a plan that ends where visibility needs a tilt ends in a state it cannot hold, and the next
@@ -240,7 +254,8 @@ class GtmrOcp {
   /// With hover_attitude the FoV rows are those of the hover attitude at x's heading.
   template <int Rows>
   void stateRows(const State& x, const Param& p, Vec<Rows>& c, Vec<Rows>& lo, Vec<Rows>& hi,
-                 Mat<Rows, kNdx>& J, int fov_offset, bool hover_attitude) const noexcept {
+                 Mat<Rows, kNdx>& J, int fov_offset, bool hover_attitude,
+                 int node) const noexcept {
     const auto& l = model_->parameters().limits;
     for (int i = 0; i < NumRotors; ++i) {
       c(i) = x(Model::kG + i);
@@ -279,14 +294,16 @@ class GtmrOcp {
       J.template middleRows<4>(o).setZero();
       J.template block<4, 12>(o, 0).noalias() = J_rows_s * J_s;
       lo.template segment<4>(o).setConstant(-kInf);
-      hi.template segment<4>(o).setConstant(fov_enabled_[j] && active_[j] ? 0.0 : kInf);
+      hi.template segment<4>(o).setConstant(fov_enabled_[j] && active_[j]
+                                                ? pairFovRelaxation(j, node)
+                                                : kInf);
     }
   }
 
-  void stageConstraints(int /*k*/, const State& x, const Input& u, const Param& p, Vec<kNc>& c,
+  void stageConstraints(int k, const State& x, const Input& u, const Param& p, Vec<kNc>& c,
                         Vec<kNc>& lo, Vec<kNc>& hi, Mat<kNc, kNdx>& J_c_x,
                         Mat<kNc, kNu>& J_c_u) const noexcept {
-    stateRows<kNc>(x, p, c, lo, hi, J_c_x, NumRotors + kNrate, false);
+    stateRows<kNc>(x, p, c, lo, hi, J_c_x, NumRotors + kNrate, false, k);
     J_c_u.setZero();
     if constexpr (StateDependentRates) {
       constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -313,7 +330,7 @@ class GtmrOcp {
 
   void terminalConstraints(const State& x, const Param& p, Vec<kNcN>& c, Vec<kNcN>& lo,
                            Vec<kNcN>& hi, Mat<kNcN, kNdx>& J_c_x) const noexcept {
-    stateRows<kNcN>(x, p, c, lo, hi, J_c_x, NumRotors, terminal_hover_fov_);
+    stateRows<kNcN>(x, p, c, lo, hi, J_c_x, NumRotors, terminal_hover_fov_, Horizon);
   }
 
   /// Constant rate bounds (7f) as simple bounds; gamma-dependent ones are rows.
@@ -341,6 +358,7 @@ class GtmrOcp {
   std::vector<FieldOfView> fov_;  // one per pair, filled at construction
   std::array<bool, NumPairs> fov_enabled_{};
   std::array<bool, NumPairs> active_{};
+  std::array<std::array<double, Horizon + 1>, NumPairs> relax_{};
   bool terminal_hover_fov_ = true;
 };
 

@@ -25,6 +25,7 @@ struct StepReport {
   const char* status = "NotRun";  ///< the controller's status name
   bool failure = false;           ///< true when the plan was not updated (QP infeasible/failure)
   bool softened = false;          ///< FoV constraints relaxed by slacks
+  bool recovering = false;        ///< a pair's visibility recovered through a funnel
   double solve_time_us = 0.0;     ///< prepare + feedback wall time
   double feedback_time_us = 0.0;  ///< measurement-to-command latency
   int qp_iterations = 0;

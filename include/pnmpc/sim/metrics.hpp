@@ -25,6 +25,7 @@ struct StepRecord {
   double solve_time_us = 0.0;
   bool failure = false;
   bool softened = false;
+  bool recovering = false;  ///< a pair's visibility was being recovered (funnel)
   std::vector<PairRecord> pairs;
 };
 
@@ -56,6 +57,7 @@ struct Summary {
   Percentiles solve_time_us;
   long qp_failures = 0;
   long softened_steps = 0;
+  long recovery_steps = 0;  ///< steps with a pair in visibility recovery
   std::vector<PairSummary> pairs;
 };
 
@@ -79,6 +81,7 @@ class MetricsAccumulator {
     times_.push_back(r.solve_time_us);
     failures_ += r.failure ? 1 : 0;
     softened_ += r.softened ? 1 : 0;
+    recovering_ += r.recovering ? 1 : 0;
     for (std::size_t j = 0; j < pairs_.size() && j < r.pairs.size(); ++j) {
       Acc& a = pairs_[j];
       const PairRecord& p = r.pairs[j];
@@ -106,6 +109,7 @@ class MetricsAccumulator {
     s.solve_time_us.max = t.empty() ? 0.0 : t.back();
     s.qp_failures = failures_;
     s.softened_steps = softened_;
+    s.recovery_steps = recovering_;
     long visible = 0;
     for (const Acc& a : pairs_) {
       PairSummary p;
@@ -150,7 +154,7 @@ class MetricsAccumulator {
   };
 
   std::vector<Acc> pairs_;
-  long steps_ = 0, failures_ = 0, softened_ = 0;
+  long steps_ = 0, failures_ = 0, softened_ = 0, recovering_ = 0;
   double sq_pos_ = 0.0;
   std::vector<double> times_;
 };

@@ -84,6 +84,7 @@ class PerceptiveAdapter final : public ControllerHandle {
     r.status = toString(st);
     r.failure = !planUpdated(st);
     r.softened = info.softened;
+    r.recovering = info.recovering_pairs != 0;
     r.solve_time_us = wall;
     r.feedback_time_us = info.feedback_time_us;
     r.qp_iterations = info.qp_iterations;

@@ -146,6 +146,7 @@ inline nlohmann::json summaryJson(const Summary& s) {
                         {"max", s.solve_time_us.max}};
   j["qp_failures"] = s.qp_failures;
   j["softened_steps"] = s.softened_steps;
+  j["recovery_steps"] = s.recovery_steps;
   j["features"] = nlohmann::json::array();
   for (const PairSummary& p : s.pairs) {
     j["features"].push_back({{"fov_max_violation", finiteOrNull(p.fov_max_violation)},

@@ -224,6 +224,7 @@ class Simulator {
       rec.solve_time_us = rep.solve_time_us;
       rec.failure = rep.failure;
       rec.softened = rep.softened;
+      rec.recovering = rep.recovering;
       std::vector<PairLog> pl(P);
       for (int j = 0; j < P; ++j) {
         const SimPair& pr = s_.pairs[j];
