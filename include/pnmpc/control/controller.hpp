@@ -94,14 +94,14 @@ struct ControllerInfo {
   int qp_iterations = 0;  ///< feedback + predictive QP in prepare
   bool softened = false;  ///< FoV rows were relaxed (exact L1) this step
   double slack_total = 0.0;
-  bool command_clipped = false;  ///< u_0 was outside the rate bounds at the measured gamma
-  bool hover_fallback = false;   ///< no usable plan: u_0 steers the thrusts to hover
-  int failed_steps = 0;          ///< consecutive steps without a new plan
+  bool command_clipped = false;   ///< u_0 was outside the rate bounds at the measured gamma
+  bool hover_fallback = false;    ///< no usable plan: u_0 steers the thrusts to hover
+  int failed_steps = 0;           ///< consecutive steps without a new plan
   unsigned recovering_pairs = 0;  ///< bit j: pair j in visibility recovery this step
   /// Largest max(|x/z| - tan a_h, |y/z| - tan a_v) over the FoV-constrained pairs at the state
   /// the plan starts from (<= 0: all in view; +inf: a feature behind its camera).
   double fov_violation = 0.0;
-  RtiInfo rti;                   ///< the driver's own statistics
+  RtiInfo rti;  ///< the driver's own statistics
 };
 
 template <int NumRotors, int NumPairs, int Horizon, bool StateDependentRates = false>
@@ -296,9 +296,8 @@ class PerceptiveController {
       double& T = recovery_T_[j];
       if (!ocp_.pairConstrained(j) || !usable || fov_recovery_threshold_ <= 0.0) t = -1.0;
       if (ocp_.pairConstrained(j) && usable) {
-        const Eigen::Vector3d s = featureInCamera(ocp_.pairExtrinsics(j),
-                                                  x0.template segment<3>(Model::kP), R,
-                                                  feature_p_[j]);
+        const Eigen::Vector3d s = featureInCamera(
+            ocp_.pairExtrinsics(j), x0.template segment<3>(Model::kP), R, feature_p_[j]);
         const double v = ocp_.pairFov(j).violation(s);
         worst = std::max(worst, v);
         if (fov_recovery_threshold_ > 0.0) {
@@ -379,8 +378,7 @@ class PerceptiveController {
   double step_time_ = 0.002;  // time between feedback calls as the plan sees it [s]
   unsigned recovering_ = 0;
   // Per pair: time since the recovery funnel started (< 0: none) and its initial row value.
-  std::array<double, (NumPairs > 0 ? NumPairs : 1)> recovery_time_{}, recovery_m0_{},
-      recovery_T_{};
+  std::array<double, (NumPairs > 0 ? NumPairs : 1)> recovery_time_{}, recovery_m0_{}, recovery_T_{};
   double hover_tau_ = 0.1;
   ControllerInfo info_;
   bool prepared_ = false;

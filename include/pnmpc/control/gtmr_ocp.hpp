@@ -174,9 +174,7 @@ class GtmrOcp {
   /// the feature into view over time instead of at once
   /// (PerceptiveController::Config::fov_recovery_threshold). 0, the default: the hard rows;
   /// +infinity: no rows.
-  void setPairFovRelaxation(int j, int k, double r) noexcept {
-    relax_[j][k] = r > 0.0 ? r : 0.0;
-  }
+  void setPairFovRelaxation(int j, int k, double r) noexcept { relax_[j][k] = r > 0.0 ? r : 0.0; }
   double pairFovRelaxation(int j, int k) const noexcept { return relax_[j][k]; }
   /// The pair has FoV rows at all (PairConfig::fov_constraint) and is active.
   bool pairConstrained(int j) const noexcept { return fov_enabled_[j] && active_[j]; }
@@ -254,8 +252,7 @@ class GtmrOcp {
   /// With hover_attitude the FoV rows are those of the hover attitude at x's heading.
   template <int Rows>
   void stateRows(const State& x, const Param& p, Vec<Rows>& c, Vec<Rows>& lo, Vec<Rows>& hi,
-                 Mat<Rows, kNdx>& J, int fov_offset, bool hover_attitude,
-                 int node) const noexcept {
+                 Mat<Rows, kNdx>& J, int fov_offset, bool hover_attitude, int node) const noexcept {
     const auto& l = model_->parameters().limits;
     for (int i = 0; i < NumRotors; ++i) {
       c(i) = x(Model::kG + i);
@@ -294,9 +291,8 @@ class GtmrOcp {
       J.template middleRows<4>(o).setZero();
       J.template block<4, 12>(o, 0).noalias() = J_rows_s * J_s;
       lo.template segment<4>(o).setConstant(-kInf);
-      hi.template segment<4>(o).setConstant(fov_enabled_[j] && active_[j]
-                                                ? pairFovRelaxation(j, node)
-                                                : kInf);
+      hi.template segment<4>(o).setConstant(
+          fov_enabled_[j] && active_[j] ? pairFovRelaxation(j, node) : kInf);
     }
   }
 
