@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <random>
 
 namespace pnmpc::qp::test {
@@ -14,8 +15,11 @@ struct RandomQp {
 // A strictly convex QP whose optimum z* is known and where about half the bounds and rows are
 // active (lower, upper or equality), with strictly positive multipliers: h = -H z* + yb + A'yc.
 // Some rows are scaled by tiny or large factors to exercise row scaling.
+/// prefix_rows: row i is zero beyond column ceil((i + 1) n / m) (plus jitter), and one row in
+/// twenty is zero: the block lower triangular rows of condensed MPC, for the solver's
+/// row-prefix products.
 inline RandomQp makeRandomQp(std::mt19937& rng, int n, int m, double active_fraction = 0.5,
-                             bool wild_row_scales = true) {
+                             bool wild_row_scales = true, bool prefix_rows = false) {
   std::normal_distribution<double> N01(0.0, 1.0);
   std::uniform_real_distribution<double> U01(0.0, 1.0);
   RandomQp q;
@@ -30,6 +34,11 @@ inline RandomQp makeRandomQp(std::mt19937& rng, int n, int m, double active_frac
   for (int i = 0; i < m; ++i) {
     for (int j = 0; j < n; ++j) q.A(i, j) = N01(rng);
     if (wild_row_scales && U01(rng) < 0.1) q.A.row(i) *= (U01(rng) < 0.5 ? 7e-5 : 3e2);
+    if (prefix_rows) {
+      const int jitter = std::uniform_int_distribution<int>(-2, 2)(rng);
+      const int len = U01(rng) < 0.05 ? 0 : std::clamp(((i + 1) * n + m - 1) / m + jitter, 1, n);
+      q.A.row(i).tail(n - len).setZero();
+    }
   }
   Eigen::VectorXd yb = Eigen::VectorXd::Zero(n), yc = Eigen::VectorXd::Zero(m);
   q.lb.resize(n);
@@ -59,7 +68,10 @@ inline RandomQp makeRandomQp(std::mt19937& rng, int n, int m, double active_frac
   const Eigen::VectorXd Az = q.A * q.z;
   for (int i = 0; i < m; ++i) {
     const double r = U01(rng), s = q.A.row(i).norm();
-    if (budget > 0 && r < active_fraction * 0.45) {
+    if (s == 0.0) {  // a zero row (prefix_rows): 0 inside its bounds, never active
+      q.lbA(i) = U01(rng) < 0.3 ? -INFINITY : -0.1 - U01(rng);
+      q.ubA(i) = U01(rng) < 0.3 ? INFINITY : 0.1 + U01(rng);
+    } else if (budget > 0 && r < active_fraction * 0.45) {
       q.lbA(i) = Az(i);
       q.ubA(i) = U01(rng) < 0.5 ? INFINITY : Az(i) + s * (0.5 + U01(rng));
       yc(i) = (0.1 + U01(rng)) / s;

@@ -38,8 +38,11 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -181,6 +184,73 @@ EIGEN_DONT_INLINE void solveUpperInPlace(int n, const Scalar* U, int ld, const S
   }
 }
 
+// True when one of the eight entries from a is nonzero (-0.0 is zero): their bits OR-ed, a
+// reduction without branches that vectorises.
+template <typename Scalar>
+inline bool anyNonzero8(const Scalar* a) noexcept {
+  if constexpr (std::is_same_v<Scalar, double> || std::is_same_v<Scalar, float>) {
+    using Bits = std::conditional_t<std::is_same_v<Scalar, double>, std::uint64_t, std::uint32_t>;
+    Bits acc = 0;
+    for (int k = 0; k < 8; ++k) {
+      Bits b;
+      std::memcpy(&b, a + k, sizeof b);
+      acc |= b;
+    }
+    return Bits(acc << 1) != 0;  // the sign bit dropped
+  } else {
+    bool nz = false;
+    for (int k = 0; k < 8; ++k) nz |= a[k] != Scalar(0);
+    return nz;
+  }
+}
+
+// out = A z for row-major A (leading dimension ld) whose rows 4g .. 4g + 3 are zero beyond
+// column len4[g]: four rows at a time, one packet of z shared by the four. Condensed MPC rows
+// are block lower triangular in this sense (a row of node k depends on the inputs of nodes
+// 0..k only), and skipping the zeros halves the product: ts2ms 0.95 against 1.46 µs for Eigen's
+// dense GEMV, which is the L2-bandwidth bound of the hot start (updateAz() runs once or twice
+// per hot solve). Packet loads read at most up to len4[g] (never past a row), a scalar tail does
+// the rest.
+template <typename Scalar>
+EIGEN_DONT_INLINE void rowPrefixProduct(int m, const Scalar* A, long ld, const int* len4,
+                                        const Scalar* z, Scalar* out) noexcept {
+  using namespace Eigen::internal;
+  using P = typename packet_traits<Scalar>::type;
+  constexpr int W = packet_traits<Scalar>::size;
+  int r = 0;
+  for (int g = 0; r + 4 <= m; r += 4, ++g) {
+    const int L = len4[g];
+    const Scalar* a0 = A + r * ld;
+    const Scalar *a1 = a0 + ld, *a2 = a1 + ld, *a3 = a2 + ld;
+    P s0 = pset1<P>(Scalar(0)), s1 = s0, s2 = s0, s3 = s0;
+    int j = 0;
+    for (; j + W <= L; j += W) {
+      const P zj = ploadu<P>(z + j);
+      s0 = pmadd(ploadu<P>(a0 + j), zj, s0);
+      s1 = pmadd(ploadu<P>(a1 + j), zj, s1);
+      s2 = pmadd(ploadu<P>(a2 + j), zj, s2);
+      s3 = pmadd(ploadu<P>(a3 + j), zj, s3);
+    }
+    Scalar t0 = predux(s0), t1 = predux(s1), t2 = predux(s2), t3 = predux(s3);
+    for (; j < L; ++j) {
+      t0 += a0[j] * z[j];
+      t1 += a1[j] * z[j];
+      t2 += a2[j] * z[j];
+      t3 += a3[j] * z[j];
+    }
+    out[r] = t0;
+    out[r + 1] = t1;
+    out[r + 2] = t2;
+    out[r + 3] = t3;
+  }
+  for (int g = m / 4; r < m; ++r) {  // the last m % 4 rows: group g's length
+    const Scalar* a = A + r * ld;
+    Scalar t = 0;
+    for (int j = 0; j < len4[g]; ++j) t += a[j] * z[j];
+    out[r] = t;
+  }
+}
+
 }  // namespace detail
 
 template <int NV = Eigen::Dynamic, int NC = Eigen::Dynamic, typename Scalar = double>
@@ -218,6 +288,7 @@ class ActiveSetQp {
     R_.setZero(n, n);
     A_.setZero(m, n);
     row_scale_.setZero(m);
+    group_len_.setZero(m);
     bound_scale_.setOnes(m);
     row_cache_.setZero(n, m);
     row_cached_.setZero(m);
@@ -402,8 +473,42 @@ class ActiveSetQp {
           A_.row(i) = row_scale_(i) * A.row(i);
         }
       }
+      findRowLengths();
       return true;
     }
+  }
+
+  // Length of every group of four rows of A_ (past the last column where one of the four is
+  // nonzero, in steps of eight columns from n: at most 7 zeros too many, and packet loops without
+  // a scalar tail): the products with A_ skip the zeros beyond it when that saves a fifth of the
+  // work. Scanned from the end eight columns at a time by OR-ing the entries' bits (a
+  // branch-free reduction the compiler vectorises; -0.0 counts as zero): ts2ms 2.0 µs.
+  void findRowLengths() noexcept {
+    const Scalar* base = A_.data();
+    const long ld = long(A_.outerStride());
+    long area = 0;
+    for (int g = 0; 4 * g < m_; ++g) {
+      const int r0 = 4 * g, rows = std::min(4, m_ - r0);
+      const Scalar* a = base + r0 * ld;
+      int len = n_;
+      while (len >= 8) {
+        bool nz = false;
+        for (int k = 0; k < rows; ++k) nz |= detail::anyNonzero8(a + k * ld + len - 8);
+        if (nz) break;
+        len -= 8;
+      }
+      if (len < 8) {  // the first columns of n % 8 (or n < 8): one by one
+        while (len > 0) {
+          bool nz = false;
+          for (int k = 0; k < rows; ++k) nz |= a[k * ld + len - 1] != Scalar(0);
+          if (nz) break;
+          --len;
+        }
+      }
+      group_len_(g) = len;
+      area += 4L * len;
+    }
+    prefix_rows_ = 5 * area <= 4L * long(m_) * long(n_);
   }
 
   // The row bounds in the scaling of A_ (zero rows keep theirs: bound_scale_ = 1).
@@ -424,7 +529,9 @@ class ActiveSetQp {
   Scalar rhsOf(int c, int sign) const noexcept { return sign > 0 ? lowerOf(c) : -upperOf(c); }
   Scalar valueOf(int c) const noexcept { return c < n_ ? z_(c) : Az_(c - n_); }
   Scalar rowDot(int c, const Vector& x) const noexcept {
-    return c < n_ ? x(c) : A_.row(c - n_).dot(x.transpose());
+    if (c < n_) return x(c);
+    const int len = group_len_((c - n_) / 4);
+    return A_.row(c - n_).head(len).dot(x.head(len).transpose());
   }
   static Scalar tolScale(Scalar b) noexcept {
     const Scalar a = std::abs(b);
@@ -603,7 +710,14 @@ class ActiveSetQp {
   }
 
   void updateAz() noexcept {
-    if (m_ > 0) Az_.noalias() = A_ * z_;
+    if (m_ > 0) {
+      if (prefix_rows_) {
+        detail::rowPrefixProduct(m_, A_.data(), long(A_.outerStride()), group_len_.data(),
+                                 z_.data(), Az_.data());
+      } else {
+        Az_.noalias() = A_ * z_;
+      }
+    }
     az_stale_ = false;
   }
   void ensureAz() noexcept {
@@ -946,7 +1060,8 @@ class ActiveSetQp {
         yb_(c) += y;
       } else {
         yc_(c - n_) += y;
-        tmp_.noalias() += y * A_.row(c - n_).transpose();
+        const int len = group_len_((c - n_) / 4);
+        tmp_.head(len).noalias() += y * A_.row(c - n_).head(len).transpose();
       }
     }
     tmp2_.noalias() = H_ * z_;
@@ -1025,7 +1140,10 @@ class ActiveSetQp {
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
-  Eigen::Matrix<int, NC, 1> batch_;  // rows transformed together in rebuild()
+  Eigen::Matrix<int, NC, 1> batch_;      // rows transformed together in rebuild()
+  Eigen::Matrix<int, NC, 1> group_len_;  // rows 4g .. 4g + 3 of A_ are zero from this column
+                                         // on (entries g <= (m - 1) / 4; see findRowLengths)
+  bool prefix_rows_ = false;             // A_ z over the row prefixes (rowPrefixProduct)
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
   RowVector bound_scale_;  // row_scale_ with 1 for zero rows: the factor of the row bounds
   ConstraintVector lo_thr_, hi_thr_;  // see prepareThresholds()
