@@ -7,6 +7,8 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "control/control_fixtures.hpp"
@@ -510,6 +512,18 @@ TEST(BadInput, QpCapOfFiveHoldsEveryStepOfHardCases) {
     }
     EXPECT_GT(capped, 0) << "the cap of 5 should bind on these cases";
   }
+}
+
+TEST(BadInput, NanRecoveryThresholdIsRejectedNamingTheField) {
+  C::Config cfg = config();
+  cfg.fov_recovery_threshold = kNaN;
+  std::string what;
+  try {
+    C ctrl(cfg);
+  } catch (const std::invalid_argument& e) {
+    what = e.what();
+  }
+  EXPECT_NE(what.find("fov_recovery_threshold"), std::string::npos) << what;
 }
 
 TEST(BadInput, FeedbackWithoutPrepareStillWorks) {
