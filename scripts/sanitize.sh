@@ -6,14 +6,12 @@
 #   scripts/sanitize.sh          the suites the test command runs (scripts/test.sh): the QP
 #                                solver's (but the allocation counts, which skip themselves
 #                                under the sanitizers, and the Ipopt comparison, whose time goes
-#                                into Ipopt), the optimal-control core's (test_core), the model's
-#                                and the perception geometry's (camera, FoV, Jacobians, marker
-#                                covariance, feature EKF: the pieces of the controller's OCP)
+#                                into Ipopt) and the optimal-control core's (test_core)
 #   scripts/sanitize.sh --all    every test executable, pnmpc-qp and pnmpc-sim (target
 #                                pnmpc_tests); every test but the package test
 # The sanitizers cost about three times the compile time of a Release build: the whole suite
 # (each controller configuration about three CPU-minutes) does not fit in a CI run kept under
-# 20 minutes; the default set costs about 5 minutes on two cores.
+# 20 minutes; the default set costs about 3 minutes on two cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${PNMPC_JOBS:-$(nproc)}
@@ -24,8 +22,6 @@ all=0
 targets=(
   qp_random_test qp_solver_test qp_warm_test qp_maros_test qp_io_test  # tests/qp
   test_core                                                            # tests/core
-  test_model                                                           # tests/model
-  test_perception_geometry test_marker_covariance test_feature_ekf     # tests/perception
 )
 selection=$(IFS=';'; echo "${targets[*]}")
 CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug \

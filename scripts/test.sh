@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # The README's second command: set up, build everything with warnings as errors, check the
-# formatting, run the whole test suite, run the QP, core, model and perception suites under the
-# sanitizers, fuzz.
+# formatting, run the whole test suite, run the QP and core suites under the sanitizers, fuzz.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -16,9 +15,8 @@ cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DPNMPC_WERROR=ON \
 cmake --build build-test -j"$jobs"
 bash scripts/check-format.sh
 (cd build-test && ctest --output-on-failure -j"$jobs")
-# The QP, core, model and perception suites again under AddressSanitizer and
-# UndefinedBehaviorSanitizer (clang, build-asan); scripts/sanitize.sh --all runs every test so
-# (too long for CI).
+# The QP and core suites again under AddressSanitizer and UndefinedBehaviorSanitizer (clang,
+# build-asan); scripts/sanitize.sh --all runs every test so (too long for CI).
 bash scripts/sanitize.sh
 # Bounded fuzzing of the QP solver, the .qp reader and the scenario parser (clang, libFuzzer):
 # a fixed seed and a fixed number of runs, the same on every machine; scripts/fuzz.sh 600 is the

@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
                    {"gamma_max", s.vehicle.limits.gamma_max}};
     std::ofstream js(out_dir + "/summary.json");
     js << std::setw(2) << j << "\n";
+    js.close();  // flushed before scripts/plot_sim.py reads it (--plot)
     if (!js) throw std::runtime_error("cannot write " + out_dir + "/summary.json");
     std::cout << std::setprecision(4) << "pnmpc-sim: " << s.name << " (" << ctrl->name() << ", "
               << ctrl->numRotors() << " rotors, " << ctrl->numPairs()

@@ -148,6 +148,26 @@ TEST(EndToEnd, CommandLineWritesTheSummaryAndRejectsBadFiles) {
   EXPECT_EQ(runTool("--out " + (dir / "run3").string(), out), 2);  // no scenario: usage
   EXPECT_NE(out.find("usage"), std::string::npos) << out;
 }
+
+// --plot (the README's main job) runs scripts/plot_sim.py on the files the tool has just
+// written: summary.json must be complete by then (it was still in the stream's buffer, and the
+// plotting failed on an empty file).
+TEST(EndToEnd, CommandLinePlotsTheRunItWrote) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib, numpy' >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no /usr/bin/python3 with matplotlib and numpy (python3-matplotlib)";
+  const auto dir = std::filesystem::temp_directory_path() / "pnmpc_sim_e2e_plot";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "ok.yaml") << test::baseScenarioYaml("baseline", 0.5);
+  std::string out;
+  ASSERT_EQ(
+      runTool((dir / "ok.yaml").string() + " --out " + (dir / "run").string() + " --quiet --plot",
+              out),
+      0)
+      << out;
+  EXPECT_EQ(out.find("plotting failed"), std::string::npos) << out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "run" / "path_xy.png")) << out;
+}
 #endif
 
 }  // namespace
