@@ -1,23 +1,24 @@
 #!/usr/bin/env bash
-# Test suites under AddressSanitizer (with leak detection) and UndefinedBehaviorSanitizer, in
-# their own build folder build-asan: clang (GCC's instrumentation of the same code compiles five
-# times slower), -DPNMPC_SANITIZE=ON (-O1, line tables, every UB report fatal), a Debug build so
-# that Eigen's assertions (index and size checks) are on as well.
-#   scripts/sanitize.sh          the suites the test command runs (scripts/test.sh): the QP
-#                                solver's (but the allocation counts, which skip themselves
-#                                under the sanitizers, and the Ipopt comparison, whose time goes
-#                                into Ipopt) and the optimal-control core's (test_core)
-#   scripts/sanitize.sh --all    every test executable, pnmpc-qp and pnmpc-sim (target
-#                                pnmpc_tests); every test but the package test
-# The sanitizers cost about three times the compile time of a Release build: the whole suite
-# (each controller configuration about three CPU-minutes) does not fit in a CI run kept under
-# 20 minutes; the default set costs about 3 minutes on two cores.
+# The test suite under AddressSanitizer (with leak detection) and UndefinedBehaviorSanitizer, in
+# its own build folder build-asan: clang (GCC's instrumentation of the same code compiles five
+# times slower), -DPNMPC_SANITIZE=ON (-O1, line tables, every UB report fatal, the UBSan checks
+# of cmake/pnmpcWarnings.cmake), a Debug build so that Eigen's assertions (index and size
+# checks) are on as well.
+#   scripts/sanitize.sh          every test executable, pnmpc-qp and pnmpc-sim (target
+#                                pnmpc_tests); every test but the package test (it builds a
+#                                consumer with the system compiler). The test command runs this.
+#   scripts/sanitize.sh --quick  the QP solver's suites (but the allocation counts, which skip
+#                                themselves under the sanitizers, and the Ipopt comparison) and
+#                                the optimal-control core's (test_core): a few minutes.
+# Cost on two cores (clang 14): about 13 CPU-minutes to compile everything, 2 to run it. With
+# every UBSan check on (PNMPC_SANITIZE_ALL_UB=ON) the compile takes 1.6 times as long and the
+# closed-loop tests run 8 times slower (33.7 s instead of 4.4 s for the quad hover-to-hover).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${PNMPC_JOBS:-$(nproc)}
-all=0
-[ "${1:-}" = "--all" ] && all=1
-# The test executables of the default run; ctest selects their tests by label (each discovered
+all=1
+[ "${1:-}" = "--quick" ] && all=0
+# The test executables of the quick run; ctest selects their tests by label (each discovered
 # test is labelled with its executable's name, tests/CMakeLists.txt).
 targets=(
   qp_random_test qp_solver_test qp_warm_test qp_maros_test qp_io_test  # tests/qp

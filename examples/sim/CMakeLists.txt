@@ -99,7 +99,7 @@ endif()
 configure_file(controller_registry.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/controller_registry.cpp @ONLY)
 
 add_library(pnmpc_sim_dispatch STATIC ${CMAKE_CURRENT_BINARY_DIR}/controller_registry.cpp
-                                      ${generated})
+                                      simulate.cpp ${generated})
 target_include_directories(pnmpc_sim_dispatch PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pnmpc_sim_dispatch PUBLIC pnmpc::vision pnmpc_controllers yaml-cpp
                                                 nlohmann_json::nlohmann_json

@@ -9,6 +9,9 @@
 
 namespace pnmpc::sim {
 
+struct RunOptions;
+struct Summary;
+
 /// The controller the scenario asks for: the baseline, or the compiled
 /// PerceptiveController<rotors, pairs, horizon, state_dependent_rates>. Throws
 /// std::invalid_argument naming the supported configurations when it is not compiled in.
@@ -16,5 +19,10 @@ std::unique_ptr<ControllerHandle> makeController(const Scenario& s);
 
 /// "rotors {4, 6, 8} x pairs {1, 2, 3} x horizon {10, 20} ..." for messages and --help.
 std::string supportedConfigurations();
+
+/// Simulator(s, ctrl).run(opt), compiled once in pnmpc_sim_dispatch: pnmpc-sim and the simulator
+/// tests call this instead of emitting the simulator in each of their translation units (about
+/// 50 CPU-s each under the sanitizers, 30 with GCC -O3). Throws what the simulator throws.
+Summary simulate(const Scenario& s, ControllerHandle& ctrl, const RunOptions& opt);
 
 }  // namespace pnmpc::sim

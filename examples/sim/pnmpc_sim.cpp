@@ -60,11 +60,10 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out_dir);
     std::ofstream csv(out_dir + "/log.csv");
     if (!csv) throw std::runtime_error("cannot write " + out_dir + "/log.csv");
-    Simulator sim(s, *ctrl);
     RunOptions opt;
     opt.progress = !quiet;
     opt.csv = &csv;
-    const Summary sum = sim.run(opt);
+    const Summary sum = simulate(s, *ctrl, opt);
     csv.close();
     nlohmann::json j = summaryJson(sum);
     j["scenario"] = s.name;

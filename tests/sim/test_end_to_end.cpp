@@ -28,12 +28,11 @@ std::unique_ptr<ControllerHandle> makeOrSkip(const Scenario& s) {
 TEST(EndToEnd, BaselineRunProducesAConsistentSummaryAndLog) {
   const Scenario s = parseScenario(test::baseScenarioYaml("baseline", 2.0), "e2e.yaml");
   auto ctrl = makeController(s);
-  Simulator sim(s, *ctrl);
   std::ostringstream csv;
   RunOptions opt;
   opt.progress = false;
   opt.csv = &csv;
-  const Summary sum = sim.run(opt);
+  const Summary sum = simulate(s, *ctrl, opt);
   EXPECT_EQ(sum.steps, 1000);  // 2 s at 500 Hz
   EXPECT_EQ(sum.qp_failures, 0);
   EXPECT_EQ(sum.thrust_bound_violation, 0.0);
@@ -64,9 +63,8 @@ TEST(EndToEnd, BaselineRunProducesAConsistentSummaryAndLog) {
   EXPECT_EQ(rows, 1000);
   // Deterministic for a fixed seed.
   auto ctrl2 = makeController(s);
-  Simulator sim2(s, *ctrl2);
   opt.csv = nullptr;
-  const Summary again = sim2.run(opt);
+  const Summary again = simulate(s, *ctrl2, opt);
   EXPECT_DOUBLE_EQ(again.position_rmse, sum.position_rmse);
   EXPECT_DOUBLE_EQ(again.pairs[1].reproj_paper.mean, sum.pairs[1].reproj_paper.mean);
 }
@@ -75,10 +73,9 @@ TEST(EndToEnd, NmpcShortScenarioKeepsBothFeaturesAndTheBounds) {
   const Scenario s = parseScenario(test::baseScenarioYaml("nmpc", 2.0), "e2e.yaml");
   auto ctrl = makeOrSkip(s);
   if (!ctrl) GTEST_SKIP() << "no NMPC in this build: " << supportedConfigurations();
-  Simulator sim(s, *ctrl);
   RunOptions opt;
   opt.progress = false;
-  const Summary sum = sim.run(opt);
+  const Summary sum = simulate(s, *ctrl, opt);
   EXPECT_EQ(sum.steps, 1000);
   EXPECT_EQ(sum.qp_failures, 0);
   EXPECT_LE(sum.fov_max_violation, 0.0);

@@ -90,10 +90,9 @@ TEST_P(Faults, VisibilityKeptBoundsHeldErrorBounded) {
   SCOPED_TRACE(f.name);
   const Scenario s = parseScenario(scenarioYaml(f), "fault.yaml");
   auto ctrl = makeController(s);
-  Simulator sim(s, *ctrl);
   RunOptions opt;
   opt.progress = false;
-  const Summary sum = sim.run(opt);
+  const Summary sum = simulate(s, *ctrl, opt);
   std::printf(
       "fault | %s | fov_max %.3f | visible %.3f | rmse %.3f m | qp_failures %ld | softened %ld | "
       "recovery %ld\n",
