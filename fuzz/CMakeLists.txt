@@ -6,8 +6,10 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       " (configure with CC=clang CXX=clang++)")
 endif()
 
+# Every UBSan check (the fuzzers are small; the suite's sanitized build skips five, see
+# cmake/pnmpcWarnings.cmake); line tables are enough for a symbolised report.
 set(PNMPC_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-                     -fno-omit-frame-pointer -g -O1)
+                     -fno-omit-frame-pointer -gline-tables-only -O1)
 
 # pnmpc_add_fuzzer(<name> SOURCES <src>... [LIBS <lib>...])
 function(pnmpc_add_fuzzer name)
@@ -16,7 +18,10 @@ function(pnmpc_add_fuzzer name)
   target_link_libraries(${name} PRIVATE pnmpc::core ${ARG_LIBS})
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic ${PNMPC_FUZZ_FLAGS})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  add_dependencies(pnmpc_fuzzers ${name})
 endfunction()
+# pnmpc_fuzzers: every fuzz target, in one parallel build (scripts/fuzz.sh).
+add_custom_target(pnmpc_fuzzers)
 
 pnmpc_add_fuzzer(fuzz_qp SOURCES fuzz_qp.cpp)
 pnmpc_add_fuzzer(fuzz_qp_file SOURCES fuzz_qp_file.cpp)

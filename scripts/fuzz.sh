@@ -13,12 +13,12 @@ seconds=${1:-20}
 # CI of session 4 met two old bugs that way). The test command uses it.
 limit=(-max_total_time="$seconds")
 [ -n "${PNMPC_FUZZ_RUNS:-}" ] && limit=(-runs="$PNMPC_FUZZ_RUNS")
-jobs=${PNMPC_JOBS:-1}
+jobs=${PNMPC_JOBS:-$(nproc)}
 targets=(fuzz_qp fuzz_qp_file fuzz_scenario)
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DPNMPC_BUILD_FUZZERS=ON \
   -DPNMPC_BUILD_TESTS=OFF -DPNMPC_BUILD_BENCHMARKS=OFF -DPNMPC_BUILD_EXAMPLES=OFF \
   -DPNMPC_WITH_VISION=OFF
-cmake --build build-fuzz -j"$jobs" --target "${targets[@]}"
+cmake --build build-fuzz -j"$jobs" --target pnmpc_fuzzers
 shared=$(sed -n 's/^PNMPC_SHARED_DIR:PATH=//p' build-fuzz/CMakeCache.txt)
 failed=()
 summary=""

@@ -1,36 +1,53 @@
 #!/usr/bin/env bash
-# The test suite under AddressSanitizer (with leak detection) and UndefinedBehaviorSanitizer, in
-# its own build folder build-asan: clang (GCC's instrumentation of the same code compiles five
+# Test suites under AddressSanitizer (with leak detection) and UndefinedBehaviorSanitizer, in
+# their own build folder build-asan: clang (GCC's instrumentation of the same code compiles five
 # times slower), -DPNMPC_SANITIZE=ON (-O1, line tables, every UB report fatal, the UBSan checks
 # of cmake/pnmpcWarnings.cmake), a Debug build so that Eigen's assertions (index and size
 # checks) are on as well.
-#   scripts/sanitize.sh          every test executable, pnmpc-qp and pnmpc-sim (target
+#   scripts/sanitize.sh          (the test command) every test executable but those built on
+#                                the compiled controller configurations (test_closed_loop,
+#                                test_bad_input, test_sim, test_sim_faults), the SQP-against-Ipopt
+#                                comparison and the allocation counts (which skip themselves
+#                                under the sanitizers): the QP solver, the core, the model,
+#                                perception, vision, the simulator's units and the controller's
+#                                OCP (test_gtmr_ocp)
+#   scripts/sanitize.sh --quick  the QP solver's suites and the core's (test_core)
+#   scripts/sanitize.sh --all    every test executable, pnmpc-qp and pnmpc-sim (target
 #                                pnmpc_tests); every test but the package test (it builds a
-#                                consumer with the system compiler). The test command runs this.
-#   scripts/sanitize.sh --quick  the QP solver's suites (but the allocation counts, which skip
-#                                themselves under the sanitizers, and the Ipopt comparison) and
-#                                the optimal-control core's (test_core): a few minutes.
-# Cost on two cores (clang 14): about 13 CPU-minutes to compile everything, 2 to run it. With
-# every UBSan check on (PNMPC_SANITIZE_ALL_UB=ON) the compile takes 1.6 times as long and the
-# closed-loop tests run 8 times slower (33.7 s instead of 4.4 s for the quad hover-to-hover).
+#                                consumer with the system compiler)
+# Cost on two cores (clang 14, docs/robustness.md "The sanitizer build"): the default about
+# 7 CPU-minutes, --all about 15 (the four controller configurations alone 2.7).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${PNMPC_JOBS:-$(nproc)}
-all=1
-[ "${1:-}" = "--quick" ] && all=0
-# The test executables of the quick run; ctest selects their tests by label (each discovered
-# test is labelled with its executable's name, tests/CMakeLists.txt).
+mode=default
+case "${1:-}" in
+  --quick) mode=quick ;;
+  --all) mode=all ;;
+  "") ;;
+  *) echo "usage: $0 [--quick|--all]" >&2; exit 2 ;;
+esac
+# The test executables of the default and quick runs; ctest selects their tests by label (each
+# discovered test is labelled with its executable's name, tests/CMakeLists.txt).
 targets=(
   qp_random_test qp_solver_test qp_warm_test qp_maros_test qp_io_test  # tests/qp
   test_core                                                            # tests/core
 )
+if [ $mode = default ]; then
+  targets+=(
+    qp_ipopt_test test_core_ipopt test_model                           # tests/qp, core, model
+    test_perception_geometry test_marker_covariance test_feature_ekf   # tests/perception
+    test_vision_detection test_covariance_monte_carlo test_vision_pipeline  # tests/vision
+    test_sim_units test_gtmr_ocp                                       # tests/sim, control
+  )
+fi
 selection=$(IFS=';'; echo "${targets[*]}")
 CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug \
   -DPNMPC_SANITIZE=ON -DPNMPC_BUILD_BENCHMARKS=OFF "-DPNMPC_SIM_CONFIGS=4,2,20;6,2,20;6,3,20" \
   "-DPNMPC_TEST_SELECTION=$selection"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-if [ $all = 1 ]; then
+if [ $mode = all ]; then
   cmake --build build-asan -j"$jobs" --target pnmpc_tests
   cd build-asan
   ctest --output-on-failure -j"$jobs" -E '^package\.'

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's second command: set up, build everything with warnings as errors, check the
-# formatting, run the whole test suite, run it again under the sanitizers, fuzz.
+# formatting, run the whole test suite, run most of it again under the sanitizers, fuzz.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -17,8 +17,9 @@ cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-
 cmake --build build-test -j"$jobs"
 bash scripts/check-format.sh
 (cd build-test && ctest --output-on-failure -j"$jobs")
-# The whole suite again under AddressSanitizer and UndefinedBehaviorSanitizer (clang, Debug,
-# build-asan).
+# The suite again under AddressSanitizer and UndefinedBehaviorSanitizer (clang, Debug,
+# build-asan), but the executables built on the compiled controller configurations: they would
+# take this command past 20 minutes on two cores (scripts/sanitize.sh --all runs them too).
 bash scripts/sanitize.sh
 # Bounded fuzzing of the QP solver, the .qp reader and the scenario parser (clang, libFuzzer):
 # a fixed seed and a fixed number of runs, the same on every machine; scripts/fuzz.sh 600 is the

@@ -33,7 +33,10 @@ TEST(GtmrSqpVsIpopt, QuadTwoPairsSameSolution) {
   const Eigen::Vector3d wall(6.0, 0.0, 1.0), ground(0.0, 0.0, 0.0);
   const Case cases[] = {
       {"hover-small-step", {0, 0, 1}, {0, 0, 0}, {0, 0, 0}, {0.3, 0.1, 1.0}},
-      {"fov-active-step", {0, 0, 1}, {0, 0, 0}, {0, 0, 0}, {2.0, 0.0, 1.0}},
+      // Off the plane y = 0: on it the problem is mirror-symmetric (the X quad, both cameras
+      // and both features) and has two mirror-image minimisers of one objective value; a GCC
+      // -O2 build's SQP went to the other one than Ipopt (rel df 1.9e-14, du 29).
+      {"fov-active-step", {0, 0, 1}, {0, 0, 0}, {0, 0, 0}, {2.0, 0.15, 1.0}},
       {"moving-tilted", {0.2, -0.1, 1.1}, {0.5, 0.2, 0}, {0.05, -0.05, 0.2}, {1.5, 0.3, 1.0}},
   };
   int cases_with_active_fov = 0;
