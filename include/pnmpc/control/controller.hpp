@@ -289,11 +289,15 @@ class PerceptiveController {
     const double dt = ocp_.dt(), T0 = Horizon * dt;
     constexpr double kInf = std::numeric_limits<double>::infinity();
     double worst = -std::numeric_limits<double>::infinity();
-    unsigned rec = 0;
     for (int j = 0; j < NumPairs; ++j) {
       double& t = recovery_time_[j];
       double& m0 = recovery_m0_[j];
       double& T = recovery_T_[j];
+      const auto start = [&](double m) {  // a funnel from m, closing in one horizon
+        t = 0.0;
+        m0 = m;
+        T = T0;
+      };
       if (!ocp_.pairConstrained(j) || !usable || fov_recovery_threshold_ <= 0.0) t = -1.0;
       if (ocp_.pairConstrained(j) && usable) {
         const Eigen::Vector3d s = featureInCamera(
@@ -309,17 +313,10 @@ class PerceptiveController {
             // Behind the camera the rows' linearisation points the plan at the feature (to
             // shorten the negative depth) rather than turning the camera: no rows (cost terms
             // only) until the feature is in front of the camera again.
-            t = 0.0;
-            m0 = kInf;
-            T = T0;
-          } else if (t < 0.0 && v > fov_recovery_threshold_) {  // start
-            t = 0.0;
-            m0 = m;
-            T = T0;
-          } else if (t >= 0.0 && m0 == kInf) {  // in front again: a funnel from here
-            t = 0.0;
-            m0 = m;
-            T = T0;
+            start(kInf);
+          } else if ((t < 0.0 && v > fov_recovery_threshold_) ||  // out of view: start
+                     (t >= 0.0 && m0 == kInf)) {  // in front again: a funnel from here
+            start(m);
           } else if (t >= 0.0 && m > funnel(m0, t, T)) {  // behind: the funnel waits
             t = m >= m0 ? 0.0 : T * std::sqrt(1.0 - m / m0);
             m0 = std::max(m0, m);
@@ -328,11 +325,17 @@ class PerceptiveController {
       }
       for (int k = 0; k <= Horizon; ++k)
         ocp_.setPairFovRelaxation(j, k, t >= 0.0 ? funnel(m0, t + k * dt, T) : 0.0);
-      if (t >= 0.0) rec |= 1u << j;
     }
     // No constrained pair: nothing out of view.
     info_.fov_violation = worst == -std::numeric_limits<double>::infinity() ? 0.0 : worst;
-    recovering_ = rec;
+  }
+  // The pairs with a recovery funnel (bit j: pair j).
+  unsigned recoveringPairs() const noexcept {
+    unsigned mask = 0;
+    for (int j = 0; j < NumPairs; ++j) {
+      if (recovery_time_[j] >= 0.0) mask |= 1u << j;
+    }
+    return mask;
   }
   static double funnel(double m0, double t, double T) noexcept {
     constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -376,7 +379,6 @@ class PerceptiveController {
   double max_position_error_ = 1.0;
   double fov_recovery_threshold_ = 0.1;
   double step_time_ = 0.002;  // time between feedback calls as the plan sees it [s]
-  unsigned recovering_ = 0;
   // Per pair: time since the recovery funnel started (< 0: none) and its initial row value.
   std::array<double, (NumPairs > 0 ? NumPairs : 1)> recovery_time_{}, recovery_m0_{}, recovery_T_{};
   double hover_tau_ = 0.1;
@@ -424,7 +426,6 @@ template <int NumRotors, int NumPairs, int Horizon, bool StateDependentRates>
 void PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::reset(
     const State& x) {
   rti_.initialize(x, Input::Zero());
-  recovering_ = 0;
   for (int j = 0; j < NumPairs; ++j) {
     recovery_time_[j] = -1.0;
     for (int k = 0; k <= Horizon; ++k) ocp_.setPairFovRelaxation(j, k, 0.0);
@@ -480,7 +481,7 @@ Status PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::
   }
   info_.status = s;
   info_.step = ++step_;
-  info_.recovering_pairs = recovering_;
+  info_.recovering_pairs = recoveringPairs();
   for (int j = 0; j < NumPairs; ++j) {
     if (recovery_time_[j] < 0.0) continue;
     recovery_time_[j] += step_time_;
@@ -493,7 +494,7 @@ Status PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::
   }
   info_.fallback = info_.hover_fallback          ? Fallback::Hover
                    : !planUpdated(s)             ? Fallback::PlanReplay
-                   : recovering_ != 0            ? Fallback::FovRecovery
+                   : info_.recovering_pairs != 0 ? Fallback::FovRecovery
                    : s == Status::SolvedSoftened ? Fallback::SoftenedFov
                                                  : Fallback::None;
   info_.rti = ri;
@@ -508,7 +509,7 @@ Status PerceptiveController<NumRotors, NumPairs, Horizon, StateDependentRates>::
   if (s == Status::InvalidMeasurement) ev |= kMeasurementRejected;
   if (ri.qp_status == qp::QpStatus::IterationLimit) ev |= kQpCapped;
   if (info_.command_clipped) ev |= kCommandClipped;
-  if (recovering_ != 0) ev |= kFovRecovery;
+  if (info_.recovering_pairs != 0) ev |= kFovRecovery;
   info_.events = ev;
   if (s != Status::Solved || ev != kEventNone) {
     events_[event_head_] = {step_, s, info_.fallback, ev};
