@@ -4,19 +4,22 @@
 # times slower), -DPNMPC_SANITIZE=ON (-O1, line tables, every UB report fatal, the UBSan checks
 # of cmake/pnmpcWarnings.cmake), a Debug build so that Eigen's assertions (index and size
 # checks) are on as well.
-#   scripts/sanitize.sh          (the test command) every test executable but the simulator's
-#                                end-to-end and fault runs (test_sim, test_sim_faults), the
-#                                SQP-against-Ipopt comparison and the allocation counts (which
-#                                skip themselves under the sanitizers): the QP solver, the core,
-#                                the model, perception, vision, the simulator's units, the
-#                                controller's OCP, closed loop and bad-input catalogue
+#   scripts/sanitize.sh          (the test command) every test executable but those built on
+#                                the compiled controller configurations (test_closed_loop,
+#                                test_bad_input, test_sim, test_sim_faults), the SQP-against-Ipopt
+#                                comparison and the allocation counts (which skip themselves
+#                                under the sanitizers): the QP solver, the core, the model,
+#                                perception, vision, the simulator's units and the controller's
+#                                OCP (test_gtmr_ocp)
 #   scripts/sanitize.sh --quick  the QP solver's suites and the core's (test_core)
 #   scripts/sanitize.sh --all    every test executable, pnmpc-qp and pnmpc-sim (target
 #                                pnmpc_tests); every test but the package test (it builds a
 #                                consumer with the system compiler)
 # Cost on two cores (clang 14, docs/robustness.md "The sanitizer build"): the default about
-# 10 CPU-minutes, --all about 15. Only the two controller configurations the tests use are
-# compiled into pnmpc_controllers here (the simulator's others are compiled where --all needs them).
+# 7 CPU-minutes, with the closed-loop and bad-input executables 10 (the test command ran them
+# so once and took 17.6-19.2 minutes: too near 20), --all about 15. Only the two controller
+# configurations the tests use are compiled into pnmpc_controllers here (the simulator's others
+# where --all needs them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${PNMPC_JOBS:-$(nproc)}
@@ -38,7 +41,7 @@ if [ $mode = default ]; then
     qp_ipopt_test test_core_ipopt test_model                           # tests/qp, core, model
     test_perception_geometry test_marker_covariance test_feature_ekf   # tests/perception
     test_vision_detection test_covariance_monte_carlo test_vision_pipeline  # tests/vision
-    test_sim_units test_gtmr_ocp test_closed_loop test_bad_input       # tests/sim, control
+    test_sim_units test_gtmr_ocp                                       # tests/sim, control
   )
 fi
 selection=$(IFS=';'; echo "${targets[*]}")

@@ -18,8 +18,9 @@ cmake --build build-test -j"$jobs"
 bash scripts/check-format.sh
 (cd build-test && ctest --output-on-failure -j"$jobs")
 # The suite again under AddressSanitizer and UndefinedBehaviorSanitizer (clang, Debug,
-# build-asan), but the simulator's end-to-end and fault runs and the SQP-Ipopt comparison: they
-# would take this command near 20 minutes on two cores (scripts/sanitize.sh --all runs them).
+# build-asan), but the executables built on the compiled controller configurations and the
+# SQP-Ipopt comparison: with the closed-loop and bad-input ones this command took 17.6-19.2
+# minutes on two cores (scripts/sanitize.sh --all runs them all).
 bash scripts/sanitize.sh
 # Bounded fuzzing of the QP solver, the .qp reader and the scenario parser (clang, libFuzzer):
 # a fixed seed and a fixed number of runs, the same on every machine; scripts/fuzz.sh 600 is the
