@@ -21,8 +21,8 @@ std::unique_ptr<ControllerHandle> makeController(const Scenario& s);
 std::string supportedConfigurations();
 
 /// Simulator(s, ctrl).run(opt), compiled once in pnmpc_sim_dispatch: pnmpc-sim and the simulator
-/// tests call this instead of emitting the simulator in each of their translation units (about
-/// 50 CPU-s each under the sanitizers, 30 with GCC -O3). Throws what the simulator throws.
+/// tests call this instead of emitting the simulator in each of their translation units (69-74
+/// CPU-s each under ASan + UBSan with every check, clang 14). Throws what the simulator throws.
 Summary simulate(const Scenario& s, ControllerHandle& ctrl, const RunOptions& opt);
 
 }  // namespace pnmpc::sim
