@@ -15,7 +15,9 @@ limit=(-max_total_time="$seconds")
 [ -n "${PNMPC_FUZZ_RUNS:-}" ] && limit=(-runs="$PNMPC_FUZZ_RUNS")
 jobs=${PNMPC_JOBS:-$(nproc)}
 targets=(fuzz_qp fuzz_qp_file fuzz_scenario)
-CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DPNMPC_BUILD_FUZZERS=ON \
+source scripts/generator.sh
+pnmpc_generator build-fuzz
+CC=clang CXX=clang++ cmake "${generator[@]}" -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DPNMPC_BUILD_FUZZERS=ON \
   -DPNMPC_BUILD_TESTS=OFF -DPNMPC_BUILD_BENCHMARKS=OFF -DPNMPC_BUILD_EXAMPLES=OFF \
   -DPNMPC_WITH_VISION=OFF
 cmake --build build-fuzz -j"$jobs" --target pnmpc_fuzzers

@@ -4,22 +4,20 @@
 # times slower), -DPNMPC_SANITIZE=ON (-O1, line tables, every UB report fatal, the UBSan checks
 # of cmake/pnmpcWarnings.cmake), a Debug build so that Eigen's assertions (index and size
 # checks) are on as well.
-#   scripts/sanitize.sh          (the test command) every test executable but those built on
-#                                the compiled controller configurations (test_closed_loop,
-#                                test_bad_input, test_sim, test_sim_faults), the SQP-against-Ipopt
-#                                comparison and the allocation counts (which skip themselves
-#                                under the sanitizers): the QP solver, the core, the model,
-#                                perception, vision, the simulator's units and the controller's
-#                                OCP (test_gtmr_ocp)
+#   scripts/sanitize.sh          (the test command) every test executable but the allocation
+#                                counts (qp_alloc_test; they skip themselves under the
+#                                sanitizers, and the other executables' allocation tests do
+#                                too): the QP solver, the core, the model, perception, vision,
+#                                the controller (OCP, closed loop, bad-input catalogue, SQP
+#                                against Ipopt), the simulator (units, end to end with
+#                                pnmpc-sim, the fault scenarios)
 #   scripts/sanitize.sh --quick  the QP solver's suites and the core's (test_core)
 #   scripts/sanitize.sh --all    every test executable, pnmpc-qp and pnmpc-sim (target
 #                                pnmpc_tests); every test but the package test (it builds a
 #                                consumer with the system compiler)
-# Cost on two cores (clang 14, docs/robustness.md "The sanitizer build"): the default about
-# 7 CPU-minutes, with the closed-loop and bad-input executables 10 (the test command ran them
-# so once and took 17.6-19.2 minutes: too near 20), --all about 15. Only the two controller
-# configurations the tests use are compiled into pnmpc_controllers here (the simulator's others
-# where --all needs them).
+# Only the controller configurations the tests use are compiled (pnmpc_controllers: 4,2,20 for
+# the quad tests, 6,0,20 for the tilted hexa; pnmpc-sim: 4,2,20 and 6,2,20 for the simulator
+# tests); costs in docs/robustness.md, "The sanitizer build".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${PNMPC_JOBS:-$(nproc)}
@@ -41,13 +39,16 @@ if [ $mode = default ]; then
     qp_ipopt_test test_core_ipopt test_model                           # tests/qp, core, model
     test_perception_geometry test_marker_covariance test_feature_ekf   # tests/perception
     test_vision_detection test_covariance_monte_carlo test_vision_pipeline  # tests/vision
-    test_sim_units test_gtmr_ocp                                       # tests/sim, control
+    test_gtmr_ocp test_gtmr_sqp_ipopt test_closed_loop test_bad_input  # tests/control
+    test_sim_units test_sim test_sim_faults                            # tests/sim
   )
 fi
 selection=$(IFS=';'; echo "${targets[*]}")
-CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug \
-  -DPNMPC_SANITIZE=ON -DPNMPC_BUILD_BENCHMARKS=OFF "-DPNMPC_SIM_CONFIGS=4,2,20;6,2,20;6,3,20" \
-  "-DPNMPC_PREBUILT_CONTROLLERS=4,2,20;6,0,20" "-DPNMPC_TEST_SELECTION=$selection"
+source scripts/generator.sh
+pnmpc_generator build-asan
+CC=${CC:-clang} CXX=${CXX:-clang++} cmake "${generator[@]}" -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug \
+  -DPNMPC_SANITIZE=ON -DPNMPC_BUILD_BENCHMARKS=OFF "-DPNMPC_SIM_CONFIGS=4,2,20;6,2,20" \
+  "-DPNMPC_PREBUILT_CONTROLLERS=4,2,20;6,2,20;6,0,20" "-DPNMPC_TEST_SELECTION=$selection"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 if [ $mode = all ]; then

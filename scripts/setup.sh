@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages pnmpc needs, only those that are missing.
 set -euo pipefail
 # clang and libclang-rt-14-dev (libclang_rt.fuzzer, asan, ubsan): the fuzz targets (scripts/fuzz.sh).
-pkgs=(g++ make cmake pkg-config clang-format clang libclang-rt-14-dev
+pkgs=(g++ make cmake ninja-build pkg-config clang-format clang libclang-rt-14-dev
       libeigen3-dev libopencv-dev libopencv-contrib-dev libgtest-dev libbenchmark-dev
       libyaml-cpp-dev nlohmann-json3-dev coinor-libipopt-dev python3-matplotlib)
 missing=()

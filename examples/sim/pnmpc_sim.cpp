@@ -12,7 +12,6 @@
 #include "controller_registry.hpp"
 #include "pnmpc/sim/scenario_yaml.hpp"
 #include "pnmpc/sim/sim_log.hpp"
-#include "pnmpc/sim/simulator.hpp"
 
 namespace {
 

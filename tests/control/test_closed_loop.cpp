@@ -109,7 +109,7 @@ Hover nearestVisibleHover(double y_side) {
   const std::vector<CameraConfig> cams = cameras(kMargin);
   const Eigen::Vector3d markers[2] = {kWall, kGround};
   Hover best;
-  qp::ActiveSetQp<3, 8> qp;
+  qp::ActiveSetQp<> qp(3, 8);  // the compiled solver (pnmpc_qp_prebuilt)
   const double inf = std::numeric_limits<double>::infinity();
   for (double yaw_deg = 0.0; yaw_deg <= 60.0; yaw_deg += 0.05) {
     const double yaw = (y_side < 0 ? 1.0 : -1.0) * yaw_deg * kDeg;

@@ -4,6 +4,8 @@
 // always, so the simulator itself is always exercised.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +13,6 @@
 
 #include "controller_registry.hpp"
 #include "pnmpc/sim/scenario_yaml.hpp"
-#include "pnmpc/sim/simulator.hpp"
 #include "sim/sim_fixtures.hpp"
 
 namespace pnmpc::sim {

@@ -10,7 +10,6 @@
 
 #include "controller_registry.hpp"
 #include "pnmpc/sim/scenario_yaml.hpp"
-#include "pnmpc/sim/simulator.hpp"
 
 namespace pnmpc::sim {
 namespace {

@@ -2,9 +2,9 @@
 #include <gtest/gtest.h>
 
 #include "pnmpc/model/presets.hpp"
+#include "pnmpc/sim/hover_thrusts.hpp"
 #include "pnmpc/sim/plant.hpp"
 #include "pnmpc/sim/reference.hpp"
-#include "pnmpc/sim/simulator.hpp"
 
 namespace pnmpc::sim {
 namespace {

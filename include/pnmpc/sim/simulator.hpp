@@ -22,9 +22,11 @@
 #include "pnmpc/perception/marker_covariance.hpp"
 #include "pnmpc/sim/controller_handle.hpp"
 #include "pnmpc/sim/feature_tracker.hpp"
+#include "pnmpc/sim/hover_thrusts.hpp"
 #include "pnmpc/sim/metrics.hpp"
 #include "pnmpc/sim/plant.hpp"
 #include "pnmpc/sim/reference.hpp"
+#include "pnmpc/sim/run_options.hpp"
 #include "pnmpc/sim/scenario.hpp"
 #include "pnmpc/sim/sim_log.hpp"
 #include "pnmpc/vision/aruco_detector.hpp"
@@ -40,20 +42,6 @@ inline GtmrParameters truePlantParameters(const Scenario& s) {
   return p;
 }
 
-/// Thrusts that hold a vehicle with allocation [G_f; G_tau] (efficiency included) still at
-/// attitude q (least squares).
-inline Eigen::VectorXd hoverThrusts(const GtmrParameters& p, const std::vector<double>& eta,
-                                    const Quat& q) {
-  const int n = static_cast<int>(p.rotors.size());
-  Eigen::MatrixXd G(6, n);
-  G << allocationForce(p.rotors), allocationMoment(p.rotors);
-  for (int i = 0; i < n; ++i) G.col(i) *= eta[i];
-  Eigen::VectorXd w(6);
-  w << p.mass * p.gravity * quatToRotation(q).transpose() * Eigen::Vector3d::UnitZ(),
-      Eigen::Vector3d::Zero();
-  return G.completeOrthogonalDecomposition().solve(w);
-}
-
 /// One detection of a pair's marker: the measured feature (marker centre, camera frame) and both
 /// covariances of perception/marker_covariance.hpp.
 struct Detection {
@@ -61,11 +49,6 @@ struct Detection {
   Eigen::Vector3d z = Eigen::Vector3d::Zero();
   Eigen::Matrix3d Sigma_paper = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d Sigma_marginal = Eigen::Matrix3d::Identity();
-};
-
-struct RunOptions {
-  bool progress = true;         ///< a progress line on stderr
-  std::ostream* csv = nullptr;  ///< log.csv destination (none when null)
 };
 
 /// Invariant: the controller's sizes match the scenario (rotors, pairs); it outlives the
