@@ -2,7 +2,8 @@
 // fully actuated hexarotor, the largest roll and pitch at which it can hover within its bounds.
 #include <cstdio>
 
-#include "pnmpc/pnmpc.hpp"
+#include "pnmpc/model/gtmr.hpp"
+#include "pnmpc/model/presets.hpp"
 
 namespace {
 
