@@ -9,6 +9,9 @@ include(GoogleTest)
 function(pnmpc_add_test name)
   cmake_parse_arguments(ARG "OWN_QP" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  # One unit per executable: its files share the same heavy headers (Eigen, pnmpc, GoogleTest),
+  # which GCC would otherwise parse and instantiate once per file.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   target_link_libraries(${name} PRIVATE pnmpc::core pnmpc_dev_flags GTest::gtest_main ${ARG_LIBS})
   # OWN_QP: the test compiles the QP solver itself (EIGEN_RUNTIME_NO_MALLOC in its units).
   if(NOT ARG_OWN_QP)

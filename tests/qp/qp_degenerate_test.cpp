@@ -11,7 +11,7 @@
 namespace pnmpc::qp {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using test::kInf;
 
 // Solve q, expect Optimal, an independent KKT certificate and (if given) the known solution.
 void expectSolved(const test::RandomQp& q, const char* what, bool check_z = true) {

@@ -9,7 +9,7 @@
 namespace pnmpc::qp {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using test::kInf;
 
 TEST(QpInfeasible, ContradictoryRowsAreInfeasible) {
   // x + y >= 2 and x + y <= 1 (as two rows), and the same through a scaled copy.

@@ -13,7 +13,7 @@
 namespace pnmpc::qp {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using test::kInf;
 
 TEST(QpLimits, IterationCapReturnsIterationLimitNeverOptimal) {
   std::mt19937 rng(41);

@@ -3,9 +3,12 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <limits>
 #include <random>
 
 namespace pnmpc::qp::test {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct RandomQp {
   Eigen::MatrixXd H, A;
