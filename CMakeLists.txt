@@ -17,7 +17,7 @@ option(PNMPC_WITH_VISION "Provide pnmpc::vision (needs OpenCV with the aruco mod
 option(PNMPC_WERROR "Treat compiler warnings as errors" OFF)
 option(PNMPC_NATIVE "Compile tests, benchmarks and examples with -march=native" ON)
 option(PNMPC_SANITIZE "Build tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(PNMPC_BUILD_FUZZERS "Build the libFuzzer targets of fuzz/ (clang only)" OFF)
+option(PNMPC_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz/ (clang only)" OFF)
 set(PNMPC_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared test data (qp/, qpseq/); tests that need it skip when absent")
 
@@ -83,5 +83,5 @@ if(PNMPC_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 if(PNMPC_BUILD_FUZZERS)
-  add_subdirectory(fuzz)
+  add_subdirectory(tests/fuzz)
 endif()

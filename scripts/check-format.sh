@@ -3,6 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 files=$(git ls-files '*.hpp' '*.cpp' '*.h' 2>/dev/null || true)
-[ -n "$files" ] || files=$(find include tests benchmarks examples fuzz -name '*.[hc]pp')
+[ -n "$files" ] || files=$(find include tests benchmarks examples -name '*.[hc]pp')
 clang-format --dry-run --Werror $files
 echo "format check: $(echo "$files" | wc -w) files clean"

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of fuzz/ with clang in build-fuzz and runs each for a bounded time:
+# Builds the libFuzzer targets of tests/fuzz/ with clang in build-fuzz and runs each for a
+# bounded time:
 #   scripts/fuzz.sh [seconds-per-target]      (default 20; e.g. 600 for a longer run)
 # PNMPC_FUZZ_SEED fixes libFuzzer's seed (0, the default, draws one); CI uses a fixed seed.
 # Exits non-zero when a target crashes, leaks, times out or breaks an oracle; the input is kept in
 # build-fuzz/artifacts/<target>/. The corpus a run grows is kept in build-fuzz/corpus/<target>/
-# (the seeds of fuzz/corpus/ are only read), so that later runs continue from it.
+# (the seeds of tests/fuzz/corpus/ are only read), so that later runs continue from it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
@@ -27,17 +28,17 @@ summary=""
 for t in "${targets[@]}"; do
   work=build-fuzz/corpus/$t art=build-fuzz/artifacts/$t log=build-fuzz/$t.log
   mkdir -p "$work" "$art"
-  dirs=("$work" "fuzz/corpus/$t")
+  dirs=("$work" "tests/fuzz/corpus/$t")
   extra=()
   if [ "$t" = fuzz_qp_file ]; then
     extra=(-max_len=16384)
     # The shared Maros-Meszaros files as further (read-only) seeds, when present; not copied.
     [ -d "$shared/qp" ] && dirs+=("$shared/qp")
   fi
-  [ "$t" = fuzz_scenario ] && extra=(-dict=fuzz/scenario.dict)
+  [ "$t" = fuzz_scenario ] && extra=(-dict=tests/fuzz/scenario.dict)
   echo "fuzz: $t for ${seconds}s (corpus ${dirs[*]})"
   rc=0
-  "build-fuzz/fuzz/$t" "${limit[@]}" -seed="${PNMPC_FUZZ_SEED:-0}" -timeout=10 \
+  "build-fuzz/tests/fuzz/$t" "${limit[@]}" -seed="${PNMPC_FUZZ_SEED:-0}" -timeout=10 \
     -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$art/" "${extra[@]}" "${dirs[@]}" >"$log" 2>&1 || rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)

@@ -59,7 +59,8 @@ TEST(QpInfeasible, ZeroRowWithPositiveLowerBoundIsInfeasible) {
   EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
 }
 
-// Found by fuzz/fuzz_qp: a finite row bound that overflows when the row is scaled to unit norm
+// Found by tests/fuzz/fuzz_qp: a finite row bound that overflows when the row is scaled to unit
+// norm
 // (-4.49e306 / 0.0039 < -DBL_MAX) became -inf on both sides of an equality, so the row was never
 // checked and the solver returned Optimal at a point that violates it by 4e306.
 TEST(QpInfeasible, RowBoundOverflowingInTheScalingIsNotOptimal) {
@@ -87,9 +88,9 @@ TEST(QpInfeasible, RowBoundOverflowingInTheScalingIsNotOptimal) {
   EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
 }
 
-// Found by fuzz/fuzz_qp (fuzz/findings/fuzz_qp_zero_row_tolerance.bin): z_0 >= -70.82 against
-// the fixed z_0 = -71.54, next to a row of norm 1e154. The zero-row test was relative to the
-// largest row norm, so the unit row counted as zero (0 lies in its bounds), was never checked,
+// Found by tests/fuzz/fuzz_qp (tests/fuzz/findings/fuzz_qp_zero_row_tolerance.bin): z_0 >= -70.82
+// against the fixed z_0 = -71.54, next to a row of norm 1e154. The zero-row test was relative to
+// the largest row norm, so the unit row counted as zero (0 lies in its bounds), was never checked,
 // and the solver returned Optimal. Whether a row is zero is now decided by its own norm.
 TEST(QpInfeasible, AHugeRowDoesNotMakeOrdinaryRowsZero) {
   Eigen::MatrixXd H(4, 4), A(3, 4);
@@ -117,9 +118,9 @@ TEST(QpInfeasible, AHugeRowDoesNotMakeOrdinaryRowsZero) {
   EXPECT_EQ(s.solve(H, h, A, lb, ub, lbA, ubA), QpStatus::Infeasible);
 }
 
-// Found by fuzz/fuzz_qp (finding 7, fuzz/corpus/fuzz_qp/finding7_cancellation.bin): rows 0
-// and 1 are parallel with opposite signs (a z >= -15.44 and -10 a z >= 170.7: infeasible), H is
-// semidefinite and z_3 is fixed at 1e150. The solver ended at z ~ (0, 108.6, -1.2e151, 1e150),
+// Found by tests/fuzz/fuzz_qp (finding 7, tests/fuzz/corpus/fuzz_qp/finding7_cancellation.bin):
+// rows 0 and 1 are parallel with opposite signs (a z >= -15.44 and -10 a z >= 170.7: infeasible), H
+// is semidefinite and z_3 is fixed at 1e150. The solver ended at z ~ (0, 108.6, -1.2e151, 1e150),
 // where both rows evaluate to 0 by cancellation of terms of 1e151 (rounding error ~1e136), and
 // the certificate read them as satisfied: Optimal. A row value is now trusted only up to its
 // rounding error, so such a point cannot pass as feasible. (The path to that point is the one of

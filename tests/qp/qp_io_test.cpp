@@ -95,9 +95,9 @@ TEST(QpIo, ParseErrorsNameTheFileAndTheToken) {
   std::remove(path.c_str());
 }
 
-// Found by fuzz/fuzz_qp_file: a header such as "3 99999290" made the reader allocate gigabytes
-// before it found that the file ends; the sizes are now checked against the text first (the
-// message is the usual one of a truncated file).
+// Found by tests/fuzz/fuzz_qp_file: a header such as "3 99999290" made the reader allocate
+// gigabytes before it found that the file ends; the sizes are now checked against the text first
+// (the message is the usual one of a truncated file).
 TEST(QpIo, AHeaderLargerThanTheFileIsRejectedBeforeAllocating) {
   QpData d;
   std::string error;
@@ -113,7 +113,7 @@ TEST(QpIo, AHeaderLargerThanTheFileIsRejectedBeforeAllocating) {
   EXPECT_EQ(d.A.rows(), 1);
 }
 
-// Found by fuzz/fuzz_qp_file: the symmetry check compared norms, and inf - inf = NaN made any
+// Found by tests/fuzz/fuzz_qp_file: the symmetry check compared norms, and inf - inf = NaN made any
 // H with an infinite entry pass it; a non-finite entry must now be mirrored exactly.
 TEST(QpIo, AnAsymmetricHWithAnInfiniteEntryIsRejected) {
   QpData d;

@@ -161,7 +161,7 @@ TEST(ScenarioParser, EveryMalformedFileNamesItsFieldAndLine) {
   }
 }
 
-// Found by fuzz/fuzz_scenario: an empty (or null) document gave a ScenarioError with an empty
+// Found by tests/fuzz/fuzz_scenario: an empty (or null) document gave a ScenarioError with an empty
 // field and the message "FILE:1: : (root) the scenario is empty".
 TEST(ScenarioParser, AnEmptyScenarioNamesTheRoot) {
   for (const std::string text : {"", "\n", "~\n", "# only a comment\n"}) {
@@ -177,7 +177,7 @@ TEST(ScenarioParser, AnEmptyScenarioNamesTheRoot) {
   }
 }
 
-// Found by fuzz/fuzz_scenario (CI, session 4): a list as a key of a flow mapping
+// Found by tests/fuzz/fuzz_scenario (CI, session 4): a list as a key of a flow mapping
 // ("normal: ,[ 01-, 0]" inside {...}) made yaml-cpp throw its own TypedBadConversion out of the
 // unknown-key check.
 TEST(ScenarioParser, AListAsAKeyIsAScenarioError) {

@@ -198,7 +198,7 @@ class MapReader {
   void finish(const std::vector<std::string>& also_allowed = {}) const {
     for (const auto& kv : f_.node()) {
       // A flow mapping can have a list or a mapping as a key ({[1, 2]: x}); found by
-      // fuzz/fuzz_scenario, where as<std::string>() threw yaml-cpp's own exception.
+      // tests/fuzz/fuzz_scenario, where as<std::string>() threw yaml-cpp's own exception.
       if (!kv.first.IsScalar()) {
         Field(kv.first, f_.path().empty() ? "(key)" : f_.path() + ".(key)", f_.file(), f_.line())
             .fail("a key must be a name, got a " +
