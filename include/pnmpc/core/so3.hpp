@@ -1,5 +1,8 @@
 // Rotation helpers on unit quaternions stored as Eigen 4-vectors [w x y z] (Hamilton convention,
 // q rotates body to world). The tangent perturbation is body-frame: q <- q ⊗ Exp(dtheta).
+// The helpers are function templates with an unused defaulted parameter (`template <int = 0>`)
+// so that only a unit that calls one compiles its Eigen expressions: as inline functions every
+// unit that included this header instantiated all of them (about 1 CPU-s of GCC -O2 each).
 #pragma once
 
 #include <Eigen/Core>
@@ -11,31 +14,38 @@ namespace pnmpc {
 using Quat = Eigen::Matrix<double, 4, 1>;  ///< [w x y z]
 
 /// [v]x such that skew(v) * w = v.cross(w).
-inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) noexcept {
+template <int = 0>
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) noexcept {
   Eigen::Matrix3d S;
   S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
   return S;
 }
 
 /// Hamilton product a ⊗ b.
-inline Quat quatMultiply(const Quat& a, const Quat& b) noexcept {
+template <int = 0>
+Quat quatMultiply(const Quat& a, const Quat& b) noexcept {
   Quat c;
   c(0) = a(0) * b(0) - a.tail<3>().dot(b.tail<3>());
   c.tail<3>() = a(0) * b.tail<3>() + b(0) * a.tail<3>() + a.tail<3>().cross(b.tail<3>());
   return c;
 }
 
-inline Quat quatConjugate(const Quat& q) noexcept {
+template <int = 0>
+Quat quatConjugate(const Quat& q) noexcept {
   Quat c;
   c << q(0), -q(1), -q(2), -q(3);
   return c;
 }
 
-inline Quat quatIdentity() noexcept { return Quat(1.0, 0.0, 0.0, 0.0); }
+template <int = 0>
+Quat quatIdentity() noexcept {
+  return Quat(1.0, 0.0, 0.0, 0.0);
+}
 
 /// R(q) written as the homogeneous quadratic (w² - |v|²) I + 2 v vᵀ + 2 w [v]x, so it is also
 /// defined (and smooth) slightly off the unit sphere, as an integrator's stages need.
-inline Eigen::Matrix3d quatToRotation(const Quat& q) noexcept {
+template <int = 0>
+Eigen::Matrix3d quatToRotation(const Quat& q) noexcept {
   const double w = q(0);
   const Eigen::Vector3d v = q.tail<3>();
   return (w * w - v.squaredNorm()) * Eigen::Matrix3d::Identity() + 2.0 * v * v.transpose() +
@@ -43,7 +53,8 @@ inline Eigen::Matrix3d quatToRotation(const Quat& q) noexcept {
 }
 
 /// Exp: R^3 -> S^3, the unit quaternion of the rotation vector theta.
-inline Quat quatExp(const Eigen::Vector3d& theta) noexcept {
+template <int = 0>
+Quat quatExp(const Eigen::Vector3d& theta) noexcept {
   const double angle = theta.norm();
   Quat q;
   if (angle < 1e-8) {
@@ -55,7 +66,8 @@ inline Quat quatExp(const Eigen::Vector3d& theta) noexcept {
 }
 
 /// Log: S^3 -> R^3 with the shortest rotation (q and -q give the same result).
-inline Eigen::Vector3d quatLog(const Quat& q_in) noexcept {
+template <int = 0>
+Eigen::Vector3d quatLog(const Quat& q_in) noexcept {
   const Quat q = q_in(0) < 0.0 ? Quat(-q_in) : q_in;
   const double vn = q.tail<3>().norm();
   if (vn < 1e-8) return (2.0 / q(0)) * q.tail<3>();
@@ -63,7 +75,8 @@ inline Eigen::Vector3d quatLog(const Quat& q_in) noexcept {
 }
 
 /// Inverse of the right Jacobian of SO(3): dLog(R Exp(d))/dd at d = 0 for theta = Log(R).
-inline Eigen::Matrix3d rightJacobianInverse(const Eigen::Vector3d& theta) noexcept {
+template <int = 0>
+Eigen::Matrix3d rightJacobianInverse(const Eigen::Vector3d& theta) noexcept {
   const double a = theta.norm();
   const Eigen::Matrix3d S = skew(theta);
   if (a < 1e-6) return Eigen::Matrix3d::Identity() + 0.5 * S + (1.0 / 12.0) * S * S;
@@ -73,7 +86,8 @@ inline Eigen::Matrix3d rightJacobianInverse(const Eigen::Vector3d& theta) noexce
 }
 
 /// Right Jacobian of SO(3): Exp(theta + d) ≈ Exp(theta) Exp(Jr(theta) d).
-inline Eigen::Matrix3d rightJacobian(const Eigen::Vector3d& theta) noexcept {
+template <int = 0>
+Eigen::Matrix3d rightJacobian(const Eigen::Vector3d& theta) noexcept {
   const double a = theta.norm();
   const Eigen::Matrix3d S = skew(theta);
   if (a < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * S + (1.0 / 6.0) * S * S;

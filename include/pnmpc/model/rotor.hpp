@@ -1,5 +1,8 @@
 // Rotor geometry of a generically tilted multirotor and the allocation matrices G_f, G_tau
 // (paper Sec. II-A, Fig. 1; eq. (3c)).
+// The functions are templates with an unused defaulted parameter (`template <int = 0>`) so that
+// only a unit that calls one compiles it (allocationRank's QR alone is ~1.5 CPU-s of GCC -O2 in
+// every unit that includes the header otherwise).
 #pragma once
 
 #include <Eigen/Core>
@@ -23,7 +26,8 @@ struct RotorGeometry {
 };
 
 /// Unit thrust axis z_i of a rotor in the body frame.
-inline Eigen::Vector3d thrustAxis(const RotorGeometry& r) noexcept {
+template <int = 0>
+Eigen::Vector3d thrustAxis(const RotorGeometry& r) noexcept {
   const double phi =
       (r.position.head<2>().norm() > 1e-12) ? std::atan2(r.position.y(), r.position.x()) : 0.0;
   const double ca = std::cos(r.alpha), sa = std::sin(r.alpha);
@@ -36,7 +40,8 @@ inline Eigen::Vector3d thrustAxis(const RotorGeometry& r) noexcept {
 }
 
 /// G_f: column i is the body-frame force of rotor i per newton of thrust, z_i.
-inline Eigen::Matrix3Xd allocationForce(const std::vector<RotorGeometry>& rotors) {
+template <int = 0>
+Eigen::Matrix3Xd allocationForce(const std::vector<RotorGeometry>& rotors) {
   Eigen::Matrix3Xd G(3, static_cast<Eigen::Index>(rotors.size()));
   for (std::size_t i = 0; i < rotors.size(); ++i) G.col(i) = thrustAxis(rotors[i]);
   return G;
@@ -44,7 +49,8 @@ inline Eigen::Matrix3Xd allocationForce(const std::vector<RotorGeometry>& rotors
 
 /// G_tau: column i is the body moment of rotor i per newton of thrust: the lever arm
 /// p_i x z_i plus the reaction drag torque -spin_i (c_tau/c_f)_i z_i.
-inline Eigen::Matrix3Xd allocationMoment(const std::vector<RotorGeometry>& rotors) {
+template <int = 0>
+Eigen::Matrix3Xd allocationMoment(const std::vector<RotorGeometry>& rotors) {
   Eigen::Matrix3Xd G(3, static_cast<Eigen::Index>(rotors.size()));
   for (std::size_t i = 0; i < rotors.size(); ++i) {
     const Eigen::Vector3d z = thrustAxis(rotors[i]);
@@ -54,7 +60,8 @@ inline Eigen::Matrix3Xd allocationMoment(const std::vector<RotorGeometry>& rotor
 }
 
 /// Rank of [G_f; G_tau] (4 for a collinear multirotor, 6 for a fully actuated one).
-inline int allocationRank(const Eigen::Matrix3Xd& G_f, const Eigen::Matrix3Xd& G_tau) {
+template <int = 0>
+int allocationRank(const Eigen::Matrix3Xd& G_f, const Eigen::Matrix3Xd& G_tau) {
   Eigen::MatrixXd G(6, G_f.cols());
   G << G_f, G_tau;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(G);

@@ -1,5 +1,6 @@
 // Perception cost terms of (6): c_beta, the cosine of the angle between the feature direction
-// and the optical axis, and its time derivative, with their Jacobians.
+// and the optical axis, and its time derivative, with their Jacobians. Templates only through an
+// unused defaulted parameter, as in feature_kinematics.hpp: compiled only where called.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,8 +15,9 @@ inline constexpr double kMinFeatureDistance = 1e-9;
 
 /// c_beta = s_z / |s|. J_c_s (optional): 1x3. Degenerate (c = 0, J = 0) when |s| is below
 /// kMinFeatureDistance or s is not finite.
-inline PerceptionStatus cosBeta(const Eigen::Vector3d& s, double& c,
-                                Eigen::RowVector3d* J_c_s = nullptr) noexcept {
+template <int = 0>
+PerceptionStatus cosBeta(const Eigen::Vector3d& s, double& c,
+                         Eigen::RowVector3d* J_c_s = nullptr) noexcept {
   const double n = s.norm();
   if (!std::isfinite(n) || n < kMinFeatureDistance) {
     c = 0.0;
@@ -31,9 +33,10 @@ inline PerceptionStatus cosBeta(const Eigen::Vector3d& s, double& c,
 }
 
 /// d/dt c_beta = s_dot_z / |s| - s_z (s . s_dot) / |s|^3. J_cd_s, J_cd_sdot (optional): 1x3.
-inline PerceptionStatus cosBetaRate(const Eigen::Vector3d& s, const Eigen::Vector3d& s_dot,
-                                    double& c_dot, Eigen::RowVector3d* J_cd_s = nullptr,
-                                    Eigen::RowVector3d* J_cd_sdot = nullptr) noexcept {
+template <int = 0>
+PerceptionStatus cosBetaRate(const Eigen::Vector3d& s, const Eigen::Vector3d& s_dot, double& c_dot,
+                             Eigen::RowVector3d* J_cd_s = nullptr,
+                             Eigen::RowVector3d* J_cd_sdot = nullptr) noexcept {
   const double n = s.norm();
   if (!std::isfinite(n) || n < kMinFeatureDistance || !s_dot.allFinite()) {
     c_dot = 0.0;
