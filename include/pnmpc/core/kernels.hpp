@@ -2,13 +2,13 @@
 //
 // Why: every fixed-size Eigen product is its own template instantiation (about half a second of
 // GCC front-end time each at -O3), and the condensing of one problem used a dozen of them, per
-// problem type. These are one function each for every problem type (one copy per translation
-// unit, whatever the number of problems it instantiates); they are templates only through an
-// unused defaulted parameter (`template <int = 0>`), so that a unit that includes this header
-// and never calls them (one that uses a controller compiled elsewhere) does not instantiate
-// Eigen's GEMM for them. At the sizes of the condensing (>= 16 in two
-// dimensions) Eigen takes its blocked GEMM path for fixed and dynamic sizes alike, so nothing is
-// lost at run time. They never allocate (Eigen's GEMM blocks live on the stack at these sizes).
+// problem type. These kernels are shared by every problem type: one copy per translation unit,
+// whatever the number of problems it instantiates. They are templates only through an unused
+// defaulted parameter (`template <int = 0>`), so that a unit that includes this header and never
+// calls them (one that uses a controller compiled elsewhere) does not instantiate Eigen's GEMM.
+// At the sizes of the condensing (>= 16 in two dimensions) Eigen takes its blocked GEMM path for
+// fixed and dynamic sizes alike, so nothing is lost at run time. They never allocate (Eigen's
+// GEMM blocks live on the stack at these sizes).
 #pragma once
 
 #include <Eigen/Core>
