@@ -404,6 +404,45 @@ TEST(CoreCondensing, UnreachableInitialRowsAreDropped) {
   }
 }
 
+// The register-blocked GEMMs of core/kernels.hpp against Eigen's product on every path: row
+// blocks of 3, 2 and 1 packets with scalar remainder rows, 1-3 remainder columns, k = 0, k above
+// the 64-column chunk of the transposed product, leading dimensions above the row count, and
+// both accumulate modes.
+TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> dm(1, 45), dn(1, 21), dk(0, 140), pad(0, 3), coin(0, 1);
+  double worst = 0.0;
+  int cases = 0;
+  for (int t = 0; t < 600; ++t) {
+    const int m = dm(rng), n = dn(rng), k = t % 10 == 0 ? 0 : dk(rng);
+    const int ldc = m + pad(rng);
+    const bool accumulate = coin(rng) == 1;
+    const Eigen::MatrixXd B = Eigen::MatrixXd::Random(k + pad(rng) + 1, n);
+    const Eigen::MatrixXd C0 = Eigen::MatrixXd::Random(ldc, n);
+    // C = [C +] A B with A of m x k stored in lda >= m rows.
+    const Eigen::MatrixXd A = Eigen::MatrixXd::Random(m + pad(rng), std::max(k, 1));
+    Eigen::MatrixXd C = C0;
+    detail::gemmNN(m, n, k, A.data(), int(A.rows()), B.data(), int(B.rows()), C.data(), ldc,
+                   accumulate);
+    Eigen::MatrixXd ref = C0;
+    if (!accumulate) ref.topRows(m).setZero();
+    ref.topRows(m) += A.topLeftCorner(m, k) * B.topRows(k);
+    worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
+    // C = [C +] A' B with A of k x m stored in lda >= k rows.
+    const Eigen::MatrixXd At = Eigen::MatrixXd::Random(k + pad(rng) + 1, m);
+    C = C0;
+    detail::gemmTN(m, n, k, At.data(), int(At.rows()), B.data(), int(B.rows()), C.data(), ldc,
+                   accumulate);
+    ref = C0;
+    if (!accumulate) ref.topRows(m).setZero();
+    ref.topRows(m) += At.topRows(k).transpose() * B.topRows(k);
+    worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
+    cases += 2;
+  }
+  EXPECT_LT(worst, 1e-12) << "rows below m (padding) must be untouched, the rest as Eigen's";
+  std::printf("GEMM kernels: %d cases, worst difference from Eigen %.1e\n", cases, worst);
+}
+
 class RtiShift : public ::testing::TestWithParam<ShiftStrategy> {};
 
 TEST_P(RtiShift, ClosedLoopConvergesToSqpOptimum) {

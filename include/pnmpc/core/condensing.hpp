@@ -16,9 +16,11 @@
 // Matrix phase (condense(), O(N^2) blocks): the backward recursion W_N = Q_N,
 // W_k = Q_k + A_k'W_k+1 A_k, M_k = S_k + B_k'W_k+1 A_k gives the lower block rows
 //   H_kj = M_k G_kj (j < k),  H_kk = R_k + B_k'W_k+1 B_k,  Hx0_k = M_k Phi_k0,
-// and the forward sweep Gamma_k = [e_k G_k0 .. G_k,k-1], Gamma_k+1 = [A_k Gamma_k + (d_k, 0), B_k]:
-// one GEMM per node, [A_k; M_k; Cx_k] Gamma_k, gives Gamma_k+1, the block row of H and the block
-// row of A (with M e, Cx e in the first column). The vector h0 follows from the adjoint
+// and the forward sweep on the transposes Tt_k = [G_k0 .. G_k,k-1]', Tt_k+1 = [Tt_k A_k'; B_k'],
+// with the free response e_k+1 = A_k e_k + d_k beside it: per node, Tt_k [A_k' M_k' Cx_k'] gives
+// Tt_k+1, the block column of H above the diagonal and the stage's rows of A (row-major), each in
+// its place. Unit rows of A_k and Cx_k (one entry 1) are copies and the other rows multiply only
+// the columns they reach (productByColumns). The vector h0 follows from the adjoint
 // mu_N = Q_N e_N + q_N, mu_k = Q_k e_k + q_k + A_k'mu_k+1, h0_k = r_k + S_k e_k + B_k'mu_k+1.
 // Hx0 (Hx0_k = M_k Phi_k0) and Cx0 (= -Cx_k Phi_k0) are not formed: the feedback phase
 // (embed()) applies them to dx0 by the free propagation x_k+1 = A_k x_k (N small GEMVs, less
@@ -34,6 +36,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -64,9 +67,7 @@ class Condensing {
   using RowMatrixX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   using VectorX = Eigen::VectorXd;
 
-  static constexpr int kNz = kNdx + kNu;        ///< (dx, du) of one node
-  static constexpr int kNl = kNdx + kNu + kNc;  ///< rows of the forward factor [A; M; Cx]
-  static constexpr int kNt = 1 + kNv;           ///< columns of [e, G]
+  static constexpr int kNz = kNdx + kNu;  ///< (dx, du) of one node
 
   /// Per-node linearisation (tangent space), column-major fixed-size blocks.
   struct Node {
@@ -92,9 +93,9 @@ class Condensing {
         row_dropped(kNg),
         lb(kNv),
         ub(kNv),
-        gamma_{MatrixX::Zero(kNl, kNt), MatrixX::Zero(kNl, kNt)},
-        lk_(MatrixX::Zero(kNl, kNdx)),
-        tN_(MatrixX::Zero(kNcN, kNt)) {
+        tt_{MatrixX::Zero(kNv, kNdx), MatrixX::Zero(kNv, kNdx)},
+        at_(Mat<kNdx, kNdx>::Zero()),
+        cxt_(Mat<kNdx, kNcMax>::Zero()) {
     H.setZero();
     h0.setZero();
     A.setZero();
@@ -144,15 +145,11 @@ class Condensing {
       Mat<kNr, kNu> Ju;
       problem.stageResidual(k, xs[k], us[k], ps[k], r, Jx, Ju);
       problem.stageWeights(k, w);
-      Mat<kNr, kNz> J, WJ;
+      Mat<kNr, kNz> J;
       J.template leftCols<kNdx>() = Jx;
       J.template rightCols<kNu>() = Ju;
-      WJ = w.asDiagonal() * J;
-      // Z = J'W J, g = J'W r.
-      detail::gemmTN(kNz, kNz, kNr, J.data(), kNr, WJ.data(), kNr, n.Z.data(), kNz, false);
+      gaussNewton<kNr, kNz>(J, w, r, n.Z.data(), kNz, n.g.data());  // Z = J'W J, g = J'W r
       n.Z.diagonal().template tail<kNu>().array() += regularisation;
-      n.g.setZero();
-      detail::gemvT(kNz, kNr, WJ.data(), kNr, r.data(), n.g.data());
       n.q = n.g.template head<kNdx>();
       n.r = n.g.template tail<kNu>();
       cost += 0.5 * (r.array().square() * w.array()).sum();
@@ -168,11 +165,8 @@ class Condensing {
     Mat<kNrN, kNdx> Jx;
     problem.terminalResidual(xs[kN], ps[kN], r, Jx);
     problem.terminalWeights(w);
-    Mat<kNrN, kNdx> WJx = w.asDiagonal() * Jx;
-    detail::gemmTN(kNdx, kNdx, kNrN, Jx.data(), kNrN, WJx.data(), kNrN, t.Z.data(), kNz, false);
+    gaussNewton<kNrN, kNdx>(Jx, w, r, t.Z.data(), kNz, t.q.data());
     t.K = t.Z;
-    t.q.setZero();
-    detail::gemvT(kNdx, kNrN, WJx.data(), kNrN, r.data(), t.q.data());
     cost += 0.5 * (r.array().square() * w.array()).sum();
     problem.terminalConstraints(xs[kN], ps[kN], cN_, loN_, hiN_, CxN_);
     finite = finite && allFinite(t.Z.data(), kNz * kNz) && allFinite(t.q.data(), kNdx) &&
@@ -193,51 +187,63 @@ class Condensing {
       detail::gemmTN(kNz, kNz, kNdx, n.AB.data(), kNdx, WAB.data(), kNdx, n.K.data(), kNz, true);
       H.block(k * kNu, k * kNu, kNu, kNu) = n.K.template bottomRightCorner<kNu, kNu>();
     }
-    // Forward: T_k = [e_k G_k0 .. G_k,k-1] (top kNdx rows of the buffer); one GEMM per node,
-    // [A; M; Cx]_k T_k, gives T_k+1 (before appending B_k), the block row of H, and the block
-    // row of A with the free-response term Cx e in column 0. The dx0 terms (Phi_k0) are not
-    // formed: embed() propagates dx0 itself (cheaper than 16 more columns per node here).
-    MatrixX* g = &gamma_[0];
-    MatrixX* gn = &gamma_[1];
-    g->col(0).head(kNdx).setZero();
+    // Forward, on the transposes: Tt_k = [G_k0 .. G_k,k-1]' (k nu rows, kNdx columns) and the
+    // free response e_k. Per node, Tt_k times [A'; M'; Cx']_k gives Tt_k+1 (before B_k' is
+    // appended), the block column of H above its diagonal, and the stage's rows of A in A's
+    // row-major storage, each written in place. Rows of A and Cx that are unit vectors (the
+    // GTMR's thrust rows) are column copies; the other rows go through GEMMs over the leading
+    // columns they reach (the FoV rows: position and attitude, 6 of 16). The dx0 terms (Phi_k0)
+    // are not formed: embed() propagates dx0 itself.
+    double* tt = tt_[0].data();
+    double* ttn = tt_[1].data();
     nodes_[0].e.setZero();
     for (int k = 0; k < kN; ++k) {
       Node& n = nodes_[k];
       const int nc = k * kNu;  // input columns reached by node k
-      const int ncol = 1 + nc;
-      lk_.topRows(kNdx) = n.AB.template leftCols<kNdx>();
-      lk_.middleRows(kNdx, kNu) = n.K.template bottomLeftCorner<kNu, kNdx>();
-      if (kNc > 0) lk_.bottomRows(kNc) = n.Cx;
-      detail::gemmNN(kNl, ncol, kNdx, lk_.data(), kNl, g->data(), kNl, gn->data(), kNl, false);
-      gn->col(0).head(kNdx) += n.d;
-      nodes_[k + 1].e = gn->col(0).head(kNdx);
-      gn->block(0, ncol, kNdx, kNu) = n.AB.template rightCols<kNu>();
-      if (nc > 0) H.block(k * kNu, 0, kNu, nc) = gn->block(kNdx, 1, kNu, nc);
-      if (kNc > 0) {
+      at_ = n.AB.template leftCols<kNdx>().transpose();
+      nodes_[k + 1].e = n.d;
+      detail::gemvN(kNdx, kNdx, n.AB.data(), kNdx, n.e.data(), nodes_[k + 1].e.data());
+      if (nc > 0) {
+        classifyRows<kNdx>(n.AB.data(), kNdx, kNdx, unit_, reach_);
+        productByColumns(nc, tt, at_.data(), kNdx, kNdx, ttn, kNv);
+        // M_k' is the top right block of the symmetric K_k.
+        detail::gemmNN(nc, kNu, kNdx, tt, kNv, n.K.data() + kNdx * kNz, kNz, H.data() + nc * kNv,
+                       kNv, false);
+      }
+      for (int u = 0; u < kNu; ++u)
+        for (int j = 0; j < kNdx; ++j) ttn[nc + u + j * kNv] = n.AB(j, kNdx + u);
+      if constexpr (kNc > 0) {
         const int row = k * kNc;
-        if (nc > 0) A.block(row, 0, kNc, nc) = gn->block(kNz, 1, kNc, nc);
+        if (nc > 0) {
+          cxt_.template leftCols<kNc>() = n.Cx.transpose();
+          classifyRows<kNc>(n.Cx.data(), kNc, kNdx, unit_, reach_);
+          productByColumns(nc, tt, cxt_.data(), kNdx, kNc, A.data() + long(row) * kNv, kNv);
+        }
         A.block(row, nc, kNc, kNu) = n.Cu;
+        Vec<kNc> ce = n.c;
+        detail::gemvN(kNc, kNdx, n.Cx.data(), kNc, n.e.data(), ce.data());
         for (int i = 0; i < kNc; ++i) {
-          const double ce = n.c(i) + (*gn)(kNz + i, 0);
-          lbA0(row + i) = n.lo(i) - ce;
-          ubA0(row + i) = n.hi(i) - ce;
+          lbA0(row + i) = n.lo(i) - ce(i);
+          ubA0(row + i) = n.hi(i) - ce(i);
         }
       }
       lb.segment(k * kNu, kNu) = n.ulo;
       ub.segment(k * kNu, kNu) = n.uhi;
-      std::swap(g, gn);
+      std::swap(tt, ttn);
     }
-    if (kNcN > 0) {
+    if constexpr (kNcN > 0) {
       const int row = kN * kNc;
-      detail::gemmNN(kNcN, kNt, kNdx, CxN_.data(), kNcN, g->data(), kNl, tN_.data(), kNcN, false);
-      A.middleRows(row, kNcN) = tN_.rightCols(kNv);
+      cxt_.template leftCols<kNcN>() = CxN_.transpose();
+      classifyRows<kNcN>(CxN_.data(), kNcN, kNdx, unit_, reach_);
+      productByColumns(kNv, tt, cxt_.data(), kNdx, kNcN, A.data() + long(row) * kNv, kNv);
+      Vec<kNcN> ce = cN_;
+      detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, nodes_[kN].e.data(), ce.data());
       for (int i = 0; i < kNcN; ++i) {
-        const double ce = cN_(i) + tN_(i, 0);
-        lbA0(row + i) = loN_(i) - ce;
-        ubA0(row + i) = hiN_(i) - ce;
+        lbA0(row + i) = loN_(i) - ce(i);
+        ubA0(row + i) = hiN_(i) - ce(i);
       }
     }
-    H.template triangularView<Eigen::StrictlyUpper>() = H.transpose();
+    H.template triangularView<Eigen::StrictlyLower>() = H.transpose();
     // Adjoint for h0: [mu_k; h0_k] = [q; r]_k + [Q; S]_k e_k + [A B]_k' mu_k+1.
     Node& t = nodes_[kN];
     t.mu = t.q;
@@ -341,6 +347,84 @@ class Condensing {
     return g < kN * kNc ? (g / (kNc > 0 ? kNc : 1) + 1) * kNu : kNv;
   }
 
+  // Z (Cols x Cols, leading dimension ldz) = J'W J and g = J'W r for a diagonal W = diag(w).
+  // A unit row of J (a residual that is one coordinate: position, velocity, rate and input
+  // errors) adds w_i to one diagonal entry of Z and w_i r_i to one entry of g; the other rows are
+  // gathered and go through one GEMM (about half of the GTMR's rows are unit rows).
+  template <int Rows, int Cols>
+  static void gaussNewton(const Mat<Rows, Cols>& J, const Vec<Rows>& w, const Vec<Rows>& r,
+                          double* Z, int ldz, double* g) noexcept {
+    Mat<Rows, Cols> Jd, WJd;
+    Vec<Rows> rd;
+    int nd = 0;
+    int unit[Rows], reach[Rows];
+    classifyRows<Rows>(J.data(), Rows, Cols, unit, reach);
+    for (int i = 0; i < Rows; ++i) {
+      if (unit[i] >= 0) continue;
+      Jd.row(nd) = J.row(i);
+      WJd.row(nd) = w(i) * J.row(i);
+      rd(nd) = r(i);
+      ++nd;
+    }
+    detail::gemmTN(Cols, Cols, nd, Jd.data(), Rows, WJd.data(), Rows, Z, ldz, false);
+    for (int j = 0; j < Cols; ++j) g[j] = 0.0;
+    detail::gemvT(Cols, nd, WJd.data(), Rows, rd.data(), g);
+    for (int i = 0; i < Rows; ++i) {
+      if (unit[i] < 0) continue;
+      Z[unit[i] * (ldz + 1)] += w(i);
+      g[unit[i]] += w(i) * r(i);
+    }
+  }
+
+  // Structure of the `Rows` rows of a column-major block (leading dimension ld, `cols` columns):
+  // unit[i] = c when row i is e_c' (exactly), else -1; reach[i] = 1 + the column of its last
+  // nonzero (a NaN counts as nonzero), 0 for a zero row. Branch-free, column by column.
+  template <int Rows>
+  static void classifyRows(const double* M, int ld, int cols, int* unit, int* reach) noexcept {
+    int nz[Rows], ones[Rows], last[Rows];
+    for (int i = 0; i < Rows; ++i) {
+      nz[i] = 0;
+      ones[i] = 0;
+      last[i] = -1;
+    }
+    for (int j = 0; j < cols; ++j) {
+      const double* c = M + long(j) * ld;
+      for (int i = 0; i < Rows; ++i) {
+        const int nonzero = !(c[i] == 0.0);
+        nz[i] += nonzero;
+        ones[i] += c[i] == 1.0;
+        last[i] = nonzero ? j : last[i];
+      }
+    }
+    for (int i = 0; i < Rows; ++i) {
+      unit[i] = nz[i] == 1 && ones[i] == 1 ? last[i] : -1;
+      reach[i] = last[i] + 1;
+    }
+  }
+
+  // C (m x cols, ldc) = Tt B for Tt (m x kNdx, leading dimension kNv) and B (kNdx x cols, ldb),
+  // with the structure of B's columns from classifyRows (unit_, reach_: the rows of B'): a unit
+  // column e_c copies column c of Tt; each run of other columns is one GEMM over the leading
+  // rows of B its entries reach.
+  void productByColumns(int m, const double* tt, const double* B, int ldb, int cols, double* C,
+                        int ldc) const noexcept {
+    int j = 0;
+    while (j < cols) {
+      if (unit_[j] >= 0) {
+        const double* src = tt + long(unit_[j]) * kNv;
+        double* dst = C + long(j) * ldc;
+        for (int i = 0; i < m; ++i) dst[i] = src[i];
+        ++j;
+        continue;
+      }
+      int end = j, depth = 0;
+      for (; end < cols && unit_[end] < 0; ++end) depth = std::max(depth, reach_[end]);
+      detail::gemmNN(m, end - j, depth, tt, kNv, B + long(j) * ldb, ldb, C + long(j) * ldc, ldc,
+                     false);
+      j = end;
+    }
+  }
+
   void scaleRows() noexcept {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     dropped_ = 0;
@@ -378,9 +462,12 @@ class Condensing {
   VectorX lb, ub;  ///< absolute input bounds; subtract ubar for the QP
 
  private:
-  MatrixX gamma_[2];  ///< [T; M T; Cx T] of the forward sweep (kNl x kNt), ping-pong
-  MatrixX lk_;        ///< [A; M; Cx] of the current node
-  MatrixX tN_;        ///< CxN T_N
+  static constexpr int kNcMax = kNc > kNcN ? kNc : kNcN;
+  static constexpr int kNs = kNdx > kNcMax ? kNdx : kNcMax;
+  MatrixX tt_[2];               ///< T' of the forward sweep (kNv x kNdx), ping-pong
+  Mat<kNdx, kNdx> at_;          ///< A_k' of the current node
+  Mat<kNdx, kNcMax> cxt_;       ///< Cx_k' (or CxN') of the current node
+  int unit_[kNs], reach_[kNs];  ///< classifyRows of the current operand
   Mat<kNcN, kNdx> CxN_ = Mat<kNcN, kNdx>::Zero();
   Vec<kNcN> cN_ = Vec<kNcN>::Zero(), loN_ = Vec<kNcN>::Zero(), hiN_ = Vec<kNcN>::Zero();
   int dropped_ = 0;

@@ -6,9 +6,8 @@
 // whatever the number of problems it instantiates. They are templates only through an unused
 // defaulted parameter (`template <int = 0>`), so that a unit that includes this header and never
 // calls them (one that uses a controller compiled elsewhere) does not instantiate Eigen's GEMM.
-// At the sizes of the condensing (>= 16 in two dimensions) Eigen takes its blocked GEMM path for
-// fixed and dynamic sizes alike, so nothing is lost at run time. They never allocate (Eigen's
-// GEMM blocks live on the stack at these sizes).
+// The GEMMs are our own register-blocked kernels (below); the GEMVs are Eigen's. Nothing here
+// allocates.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,40 +18,159 @@ namespace pnmpc::detail {
 using ConstMapX = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 using MapX = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 
+namespace kernel {
+
+using Packet = Eigen::internal::packet_traits<double>::type;
+using HalfPacket = Eigen::internal::packet_traits<double>::half;
+constexpr int kP = int(sizeof(Packet) / sizeof(double));      ///< doubles per packet
+constexpr int kH = int(sizeof(HalfPacket) / sizeof(double));  ///< doubles per half packet
+
+// One register block of C (RP packets Pk of rows x NC columns) = [C +] A B over the k columns of
+// A: RP * NC accumulators, RP packet loads and NC broadcasts per column of A. Nothing is packed:
+// at the condensing's sizes both operands stay in L1.
+template <typename Pk, int RP, int NC>
+inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, double* C, int ldc,
+                    bool accumulate) noexcept {
+  using namespace Eigen::internal;
+  constexpr int kS = int(sizeof(Pk) / sizeof(double));
+  Pk c[RP][NC];
+  for (int j = 0; j < NC; ++j)
+    for (int r = 0; r < RP; ++r)
+      c[r][j] = accumulate ? ploadu<Pk>(C + j * ldc + r * kS) : pset1<Pk>(0.0);
+  for (int l = 0; l < k; ++l) {
+    Pk a[RP];
+    for (int r = 0; r < RP; ++r) a[r] = ploadu<Pk>(A + l * lda + r * kS);
+    for (int j = 0; j < NC; ++j) {
+      const Pk b = pset1<Pk>(B[l + j * ldb]);
+      for (int r = 0; r < RP; ++r) c[r][j] = pmadd(a[r], b, c[r][j]);
+    }
+  }
+  for (int j = 0; j < NC; ++j)
+    for (int r = 0; r < RP; ++r) pstoreu(C + j * ldc + r * kS, c[r][j]);
+}
+
+// RP packets Pk of rows of C, all n columns, four at a time.
+template <int RP, typename Pk = Packet>
+inline void rowBlockNN(int n, int k, const double* A, int lda, const double* B, int ldb, double* C,
+                       int ldc, bool accumulate) noexcept {
+  int j = 0;
+  for (; j + 4 <= n; j += 4)
+    blockNN<Pk, RP, 4>(k, A, lda, B + j * ldb, ldb, C + j * ldc, ldc, accumulate);
+  const double* b = B + j * ldb;
+  double* c = C + j * ldc;
+  switch (n - j) {
+    case 3:
+      blockNN<Pk, RP, 3>(k, A, lda, b, ldb, c, ldc, accumulate);
+      break;
+    case 2:
+      blockNN<Pk, RP, 2>(k, A, lda, b, ldb, c, ldc, accumulate);
+      break;
+    case 1:
+      blockNN<Pk, RP, 1>(k, A, lda, b, ldb, c, ldc, accumulate);
+      break;
+    default:
+      break;
+  }
+}
+
+// Rows [i, i + RP kP) of C = [C +] A' B: the rows' columns of A are copied, transposed, into a
+// small buffer (kc of them at a time) so that rowBlockNN reads them as packets.
+template <int RP, typename Pk = Packet>
+inline void rowBlockTN(int i, int n, int k, const double* A, int lda, const double* B, int ldb,
+                       double* C, int ldc, bool accumulate) noexcept {
+  constexpr int kRows = RP * int(sizeof(Pk) / sizeof(double)), kKc = 64;
+  alignas(64) double buf[kRows * kKc];
+  for (int l0 = 0; l0 < k; l0 += kKc) {
+    const int kc = k - l0 < kKc ? k - l0 : kKc;
+    for (int l = 0; l < kc; ++l)
+      for (int r = 0; r < kRows; ++r) buf[l * kRows + r] = A[(i + r) * lda + l0 + l];
+    rowBlockNN<RP, Pk>(n, kc, buf, kRows, B + l0, ldb, C + i, ldc, accumulate || l0 > 0);
+  }
+}
+
+// The remaining rows [i, m) (fewer than a packet), scalar. Not inlined: inlined with the constant
+// sizes of one call site, GCC -O3 warns about iterations that the row blocks exclude.
+template <int = 0>
+EIGEN_DONT_INLINE void tailRowsNN(int i, int m, int n, int k, const double* A, int lda,
+                                  const double* B, int ldb, double* C, int ldc,
+                                  bool accumulate) noexcept {
+  for (; i < m; ++i)
+    for (int j = 0; j < n; ++j) {
+      double s = accumulate ? C[i + j * ldc] : 0.0;
+      for (int l = 0; l < k; ++l) s += A[i + l * lda] * B[l + j * ldb];
+      C[i + j * ldc] = s;
+    }
+}
+template <int = 0>
+EIGEN_DONT_INLINE void tailRowsTN(int i, int m, int n, int k, const double* A, int lda,
+                                  const double* B, int ldb, double* C, int ldc,
+                                  bool accumulate) noexcept {
+  for (; i < m; ++i)
+    for (int j = 0; j < n; ++j) {
+      double s = accumulate ? C[i + j * ldc] : 0.0;
+      for (int l = 0; l < k; ++l) s += A[l + i * lda] * B[l + j * ldb];
+      C[i + j * ldc] = s;
+    }
+}
+
+}  // namespace kernel
+
+// Both GEMMs are register-blocked on Eigen's packets (SSE, AVX, AVX-512, NEON alike), in blocks
+// of 3, 2 or 1 packets of rows by 4 columns, then one half packet where that is smaller (AVX-512),
+// with the remaining rows scalar. At the condensing's
+// sizes (16-42 rows, k = 6-30) they ran 1.3-1.4x faster than Eigen's blocked GEMM, whose packing
+// and edge kernels dominate there (Zen 2, AVX2, -O3; docs/control.md "Speed").
+
 /// C (m x n, leading dimension ldc) = [C +] A B, A (m x k, lda), B (k x n, ldb).
 template <int = 0>
 EIGEN_DONT_INLINE void gemmNN(int m, int n, int k, const double* A, int lda, const double* B,
                               int ldb, double* C, int ldc, bool accumulate) noexcept {
+  using kernel::kP;
   if (m <= 0 || n <= 0) return;
-  MapX c(C, m, n, Eigen::OuterStride<>(ldc));
-  if (k <= 0) {
-    if (!accumulate) c.setZero();
-    return;
+  int i = 0;
+  for (; i + 3 * kP <= m; i += 3 * kP)
+    kernel::rowBlockNN<3>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
+  if (i + 2 * kP <= m) {
+    kernel::rowBlockNN<2>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
+    i += 2 * kP;
+  } else if (i + kP <= m) {
+    kernel::rowBlockNN<1>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
+    i += kP;
   }
-  const ConstMapX a(A, m, k, Eigen::OuterStride<>(lda));
-  const ConstMapX b(B, k, n, Eigen::OuterStride<>(ldb));
-  if (accumulate)
-    c.noalias() += a * b;
-  else
-    c.noalias() = a * b;
+  if (kernel::kH < kP && i + kernel::kH <= m) {  // AVX-512: four rows as one AVX packet
+    kernel::rowBlockNN<1, kernel::HalfPacket>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
+    i += kernel::kH;
+  }
+  if (i < m) kernel::tailRowsNN(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 
 /// C (m x n, ldc) = [C +] A' B, A (k x m, lda), B (k x n, ldb).
 template <int = 0>
 EIGEN_DONT_INLINE void gemmTN(int m, int n, int k, const double* A, int lda, const double* B,
                               int ldb, double* C, int ldc, bool accumulate) noexcept {
+  using kernel::kP;
   if (m <= 0 || n <= 0) return;
-  MapX c(C, m, n, Eigen::OuterStride<>(ldc));
   if (k <= 0) {
-    if (!accumulate) c.setZero();
+    if (!accumulate)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < m; ++i) C[i + j * ldc] = 0.0;
     return;
   }
-  const ConstMapX a(A, k, m, Eigen::OuterStride<>(lda));
-  const ConstMapX b(B, k, n, Eigen::OuterStride<>(ldb));
-  if (accumulate)
-    c.noalias() += a.transpose() * b;
-  else
-    c.noalias() = a.transpose() * b;
+  int i = 0;
+  for (; i + 3 * kP <= m; i += 3 * kP)
+    kernel::rowBlockTN<3>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  if (i + 2 * kP <= m) {
+    kernel::rowBlockTN<2>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
+    i += 2 * kP;
+  } else if (i + kP <= m) {
+    kernel::rowBlockTN<1>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
+    i += kP;
+  }
+  if (kernel::kH < kP && i + kernel::kH <= m) {
+    kernel::rowBlockTN<1, kernel::HalfPacket>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
+    i += kernel::kH;
+  }
+  if (i < m) kernel::tailRowsTN(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 
 /// y (m) += A x, A (m x k, lda).

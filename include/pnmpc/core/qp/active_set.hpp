@@ -443,13 +443,59 @@ class ActiveSetQp {
     return QpStatus::Optimal;
   }
 
-  // A_ = D A with D = diag(1 / |a_i|), in one pass over A (zero rows stay zero); bound_scale_
-  // for scaleRowBounds(). Returns false when A has a non-finite entry.
+  // A_ = D A with D = diag(1 / |a_i|) (zero rows stay zero); bound_scale_ for scaleRowBounds().
+  // Returns false when A has a non-finite entry. A row-major A with direct access (the
+  // condensing's) is read once: the group lengths of findRowLengths are found on A itself first,
+  // then only the columns before them are normed and copied, and of A_'s columns beyond them
+  // only those the last solve wrote are cleared (A_ is zero beyond group_len_ between solves).
+  // The controller's A is block lower triangular, half zeros: 12 -> 5 µs per solve (docs/qp.md).
   template <typename DA>
   bool scaleRows(const Eigen::MatrixBase<DA>& A) noexcept {
     zero_rows_ = 0;
     if constexpr (DA::RowsAtCompileTime == 0) {
       return true;  // no rows (Eigen rejects row blocks of zero-row fixed matrices)
+    } else if constexpr ((int(DA::Flags) & Eigen::RowMajorBit) &&
+                         (int(DA::Flags) & Eigen::DirectAccessBit) &&
+                         int(DA::InnerStrideAtCompileTime) == 1) {
+      const Scalar* src = A.derived().data();
+      const long lds = long(A.derived().outerStride());
+      Scalar* dst = A_.data();
+      const long ldd = long(A_.outerStride());
+      const Scalar zero_tol = Scalar(kZeroRowNorm);
+      using DynRow = Eigen::Matrix<Scalar, 1, Eigen::Dynamic>;
+      long area = 0;
+      for (int g = 0; 4 * g < m_; ++g) {
+        const int r0 = 4 * g, rows = std::min(4, m_ - r0);
+        const int len = groupLength(src + r0 * lds, lds, rows);
+        const int old = group_len_(g);
+        for (int r = r0; r < r0 + rows; ++r) {
+          const Eigen::Map<const DynRow> a(src + r * lds, len);
+          Eigen::Map<DynRow> d(dst + r * ldd, std::max(len, old));
+          Scalar nrm = a.norm();
+          if (!std::isfinite(nrm)) {
+            if (!((a.array() * Scalar(0)).sum() == Scalar(0))) {
+              group_len_(g) = std::max(len, old);  // keeps A_ zero beyond group_len_
+              return false;
+            }
+            nrm = a.stableNorm();
+          }
+          if (nrm <= zero_tol) {
+            ++zero_rows_;
+            row_scale_(r) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
+            bound_scale_(r) = 1;
+            d.setZero();
+          } else {
+            row_scale_(r) = Scalar(1) / nrm;
+            bound_scale_(r) = row_scale_(r);
+            d.head(len) = row_scale_(r) * a;
+            if (old > len) d.tail(old - len).setZero();
+          }
+        }
+        group_len_(g) = len;
+        area += 4L * len;
+      }
+      prefix_rows_ = 5 * area <= 4L * long(m_) * long(n_);
+      return true;
     } else {
       for (int i = 0; i < m_; ++i) {
         Scalar nrm = A.row(i).norm();
@@ -478,33 +524,39 @@ class ActiveSetQp {
     }
   }
 
-  // Length of every group of four rows of A_ (past the last column where one of the four is
-  // nonzero, in steps of eight columns from n: at most 7 zeros too many, and packet loops without
-  // a scalar tail): the products with A_ skip the zeros beyond it when that saves a fifth of the
-  // work. Scanned from the end eight columns at a time by OR-ing the entries' bits (a
-  // branch-free reduction the compiler vectorises; -0.0 counts as zero): ts2ms 2.0 µs.
+  // Length of the `rows` (<= 4) rows from a (row stride ld): past the last column where one of
+  // them is nonzero, in steps of eight columns from n (at most 7 zeros too many, and packet loops
+  // without a scalar tail). Scanned from the end eight columns at a time by OR-ing the entries'
+  // bits (a branch-free reduction the compiler vectorises; -0.0 counts as zero, NaN and Inf do
+  // not).
+  int groupLength(const Scalar* a, long ld, int rows) const noexcept {
+    int len = n_;
+    while (len >= 8) {
+      bool nz = false;
+      for (int k = 0; k < rows; ++k) nz |= detail::anyNonzero8(a + k * ld + len - 8);
+      if (nz) break;
+      len -= 8;
+    }
+    if (len < 8) {  // the first columns of n % 8 (or n < 8): one by one
+      while (len > 0) {
+        bool nz = false;
+        for (int k = 0; k < rows; ++k) nz |= a[k * ld + len - 1] != Scalar(0);
+        if (nz) break;
+        --len;
+      }
+    }
+    return len;
+  }
+
+  // Length of every group of four rows of A_ (groupLength): the products with A_ skip the zeros
+  // beyond it when that saves a fifth of the work (ts2ms 2.0 µs).
   void findRowLengths() noexcept {
     const Scalar* base = A_.data();
     const long ld = long(A_.outerStride());
     long area = 0;
     for (int g = 0; 4 * g < m_; ++g) {
       const int r0 = 4 * g, rows = std::min(4, m_ - r0);
-      const Scalar* a = base + r0 * ld;
-      int len = n_;
-      while (len >= 8) {
-        bool nz = false;
-        for (int k = 0; k < rows; ++k) nz |= detail::anyNonzero8(a + k * ld + len - 8);
-        if (nz) break;
-        len -= 8;
-      }
-      if (len < 8) {  // the first columns of n % 8 (or n < 8): one by one
-        while (len > 0) {
-          bool nz = false;
-          for (int k = 0; k < rows; ++k) nz |= a[k * ld + len - 1] != Scalar(0);
-          if (nz) break;
-          --len;
-        }
-      }
+      const int len = groupLength(base + r0 * ld, ld, rows);
       group_len_(g) = len;
       area += 4L * len;
     }
