@@ -443,6 +443,69 @@ TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
   std::printf("GEMM kernels: %d cases, worst difference from Eigen %.1e\n", cases, worst);
 }
 
+// detail::rowStructure (the condensing's unit-row and reach classification) against a scalar
+// reading of each row, on blocks of 5, 16 and 26 rows (a packet remainder, whole packets, both)
+// with unit rows (1 in one column), rows that are 1 in one column and nonzero elsewhere, -1 or
+// 1 + 1e-16 in one column, zero rows, zero tails and NaNs.
+template <int Rows>
+int rowStructureMismatches(std::mt19937& rng) {
+  std::uniform_int_distribution<int> kind(0, 6), col(0, 15);
+  int mismatches = 0;
+  for (int t = 0; t < 300; ++t) {
+    Eigen::Matrix<double, Rows, 16> M = Eigen::Matrix<double, Rows, 16>::Random();
+    for (int i = 0; i < Rows; ++i) {
+      const int c = col(rng);
+      switch (kind(rng)) {
+        case 0:
+          M.row(i).setZero();
+          M(i, c) = 1.0;
+          break;
+        case 1:
+          M.row(i).setZero();
+          break;
+        case 2:
+          M.row(i).tail(15 - c).setZero();
+          break;
+        case 3:
+          M.row(i).setZero();
+          M(i, c) = c % 2 == 0 ? -1.0 : 1.0 + 1e-15;
+          break;
+        case 4:
+          M(i, c) = std::numeric_limits<double>::quiet_NaN();
+          break;
+        case 5:
+          M.row(i).tail(15 - c).setZero();
+          M(i, c) = 1.0;
+          break;
+        default:
+          break;
+      }
+    }
+    int unit[Rows], reach[Rows];
+    detail::rowStructure<Rows>(M.data(), Rows, 16, unit, reach);
+    for (int i = 0; i < Rows; ++i) {
+      int nz = 0, last = -1, ones = 0;
+      for (int j = 0; j < 16; ++j) {
+        if (M(i, j) != 0.0 || std::isnan(M(i, j))) {
+          ++nz;
+          last = j;
+        }
+        ones += M(i, j) == 1.0 ? 1 : 0;
+      }
+      const int want_unit = nz == 1 && ones == 1 ? last : -1;
+      mismatches += unit[i] != want_unit || reach[i] != last + 1 ? 1 : 0;
+    }
+  }
+  return mismatches;
+}
+
+TEST(CoreKernels, RowStructureFindsUnitRowsAndReach) {
+  std::mt19937 rng(12);
+  EXPECT_EQ(rowStructureMismatches<5>(rng), 0);
+  EXPECT_EQ(rowStructureMismatches<16>(rng), 0);
+  EXPECT_EQ(rowStructureMismatches<26>(rng), 0);
+}
+
 class RtiShift : public ::testing::TestWithParam<ShiftStrategy> {};
 
 TEST_P(RtiShift, ClosedLoopConvergesToSqpOptimum) {

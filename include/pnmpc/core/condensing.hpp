@@ -376,30 +376,10 @@ class Condensing {
     }
   }
 
-  // Structure of the `Rows` rows of a column-major block (leading dimension ld, `cols` columns):
-  // unit[i] = c when row i is e_c' (exactly), else -1; reach[i] = 1 + the column of its last
-  // nonzero (a NaN counts as nonzero), 0 for a zero row. Branch-free, column by column.
+  // Structure of the rows of a column-major block (detail::rowStructure in core/kernels.hpp).
   template <int Rows>
   static void classifyRows(const double* M, int ld, int cols, int* unit, int* reach) noexcept {
-    int nz[Rows], ones[Rows], last[Rows];
-    for (int i = 0; i < Rows; ++i) {
-      nz[i] = 0;
-      ones[i] = 0;
-      last[i] = -1;
-    }
-    for (int j = 0; j < cols; ++j) {
-      const double* c = M + long(j) * ld;
-      for (int i = 0; i < Rows; ++i) {
-        const int nonzero = !(c[i] == 0.0);
-        nz[i] += nonzero;
-        ones[i] += c[i] == 1.0;
-        last[i] = nonzero ? j : last[i];
-      }
-    }
-    for (int i = 0; i < Rows; ++i) {
-      unit[i] = nz[i] == 1 && ones[i] == 1 ? last[i] : -1;
-      reach[i] = last[i] + 1;
-    }
+    detail::rowStructure<Rows>(M, ld, cols, unit, reach);
   }
 
   // C (m x cols, ldc) = Tt B for Tt (m x kNdx, leading dimension kNv) and B (kNdx x cols, ldb),

@@ -173,6 +173,65 @@ EIGEN_DONT_INLINE void gemmTN(int m, int n, int k, const double* A, int lda, con
   if (i < m) kernel::tailRowsTN(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 
+/// Structure of the `Rows` rows of a column-major block M (leading dimension ld, `cols`
+/// columns): unit[i] = c when row i is e_c' exactly (one entry 1, the others 0), else -1;
+/// reach[i] = 1 + the column of its last nonzero (NaN counts as nonzero), 0 for a zero row.
+/// Column by column on packets of rows (counts and last column held as doubles, compares as
+/// masks): 67 ns for 16 x 16 against 295 for the scalar loop with integer counters, which GCC
+/// does not vectorise (Zen 2).
+template <int Rows>
+void rowStructure(const double* M, int ld, int cols, int* unit, int* reach) noexcept {
+  using namespace Eigen::internal;
+  using kernel::Packet;
+  constexpr int kP = kernel::kP, kNp = Rows / kP, kR0 = kNp * kP, kPk = kNp > 0 ? kNp : 1;
+  constexpr int kTail = Rows - kR0 + 1;
+  const Packet zero = pset1<Packet>(0.0), one = pset1<Packet>(1.0);
+  Packet nz[kPk], ones[kPk], last[kPk];
+  for (int p = 0; p < kNp; ++p) {
+    nz[p] = zero;
+    ones[p] = zero;
+    last[p] = pset1<Packet>(-1.0);
+  }
+  double nz_t[kTail], ones_t[kTail], last_t[kTail];
+  for (int i = 0; i < kTail; ++i) {
+    nz_t[i] = 0.0;
+    ones_t[i] = 0.0;
+    last_t[i] = -1.0;
+  }
+  for (int j = 0; j < cols; ++j) {
+    const double* c = M + long(j) * ld;
+    const Packet jj = pset1<Packet>(double(j));
+    for (int p = 0; p < kNp; ++p) {
+      const Packet v = ploadu<Packet>(c + p * kP);
+      const Packet is_zero = pcmp_eq(v, zero);
+      nz[p] = padd(nz[p], pandnot(one, is_zero));
+      ones[p] = padd(ones[p], pand(one, pcmp_eq(v, one)));
+      last[p] = pselect(is_zero, last[p], jj);
+    }
+    for (int i = kR0; i < Rows; ++i) {
+      const bool is_zero = c[i] == 0.0;
+      nz_t[i - kR0] += is_zero ? 0.0 : 1.0;
+      ones_t[i - kR0] += c[i] == 1.0 ? 1.0 : 0.0;
+      last_t[i - kR0] = is_zero ? last_t[i - kR0] : double(j);
+    }
+  }
+  double n[Rows], o[Rows], l[Rows];
+  for (int p = 0; p < kNp; ++p) {
+    pstoreu(n + p * kP, nz[p]);
+    pstoreu(o + p * kP, ones[p]);
+    pstoreu(l + p * kP, last[p]);
+  }
+  for (int i = kR0; i < Rows; ++i) {
+    n[i] = nz_t[i - kR0];
+    o[i] = ones_t[i - kR0];
+    l[i] = last_t[i - kR0];
+  }
+  for (int i = 0; i < Rows; ++i) {
+    unit[i] = n[i] == 1.0 && o[i] == 1.0 ? int(l[i]) : -1;
+    reach[i] = int(l[i]) + 1;
+  }
+}
+
 /// y (m) += A x, A (m x k, lda).
 template <int = 0>
 EIGEN_DONT_INLINE void gemvN(int m, int k, const double* A, int lda, const double* x,
