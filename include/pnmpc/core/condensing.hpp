@@ -256,9 +256,10 @@ class Condensing {
       n.mu = y.template head<kNdx>();
       h0.segment(k * kNu, kNu) = y.template tail<kNu>();
     }
-    scaleRows();
-    return detail::allFinite(H.data(), kNv * kNv) && detail::allFinite(h0.data(), kNv) &&
-           detail::allFinite(A.data(), kNg * kNv);
+    // A's rows are checked by their norms in scaleRows (zero beyond their reach by construction).
+    const bool rows_finite = scaleRows();
+    return rows_finite && detail::allFinite(H.data(), kNv * kNv) &&
+           detail::allFinite(h0.data(), kNv);
   }
 
   /// Feedback vectors for the initial deviation dx0 (input bounds use lb, ub as stored):
@@ -405,13 +406,20 @@ class Condensing {
     }
   }
 
-  void scaleRows() noexcept {
+  // Returns false when a row has a non-finite entry (its norm is then not finite; a finite
+  // row whose norm overflows counts as non-finite too: nothing sensible can be done with it).
+  bool scaleRows() noexcept {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     dropped_ = 0;
+    bool finite = true;
     for (int i = 0; i < kNg; ++i) {
       const int len = reach(i);
       auto a = A.row(i).head(len);
       const double nrm = a.norm();
+      if (!std::isfinite(nrm)) {
+        finite = false;
+        continue;
+      }
       if (!(nrm > kDropTol)) {
         a.setZero();
         lbA0(i) = -kInf;
@@ -428,6 +436,7 @@ class Condensing {
       row_scale(i) = s;
       row_dropped(i) = 0;
     }
+    return finite;
   }
 
   std::vector<Node> nodes_;
