@@ -88,27 +88,18 @@ inline void rowBlockTN(int i, int n, int k, const double* A, int lda, const doub
   }
 }
 
-// The remaining rows [i, m) (fewer than a packet), scalar. Not inlined: inlined with the constant
-// sizes of one call site, GCC -O3 warns about iterations that the row blocks exclude.
-template <int = 0>
-EIGEN_DONT_INLINE void tailRowsNN(int i, int m, int n, int k, const double* A, int lda,
-                                  const double* B, int ldb, double* C, int ldc,
-                                  bool accumulate) noexcept {
+// The remaining rows [i, m) (fewer than a packet), scalar; A transposed (A' B) when Trans. Not
+// inlined: inlined with the constant sizes of one call site, GCC -O3 warns about iterations
+// that the row blocks exclude.
+template <bool Trans>
+EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int lda,
+                                const double* B, int ldb, double* C, int ldc,
+                                bool accumulate) noexcept {
+  const long si = Trans ? lda : 1, sl = Trans ? 1 : lda;  // strides of A along i and l
   for (; i < m; ++i)
     for (int j = 0; j < n; ++j) {
       double s = accumulate ? C[i + j * ldc] : 0.0;
-      for (int l = 0; l < k; ++l) s += A[i + l * lda] * B[l + j * ldb];
-      C[i + j * ldc] = s;
-    }
-}
-template <int = 0>
-EIGEN_DONT_INLINE void tailRowsTN(int i, int m, int n, int k, const double* A, int lda,
-                                  const double* B, int ldb, double* C, int ldc,
-                                  bool accumulate) noexcept {
-  for (; i < m; ++i)
-    for (int j = 0; j < n; ++j) {
-      double s = accumulate ? C[i + j * ldc] : 0.0;
-      for (int l = 0; l < k; ++l) s += A[l + i * lda] * B[l + j * ldb];
+      for (int l = 0; l < k; ++l) s += A[i * si + l * sl] * B[l + j * ldb];
       C[i + j * ldc] = s;
     }
 }
@@ -141,7 +132,7 @@ EIGEN_DONT_INLINE void gemmNN(int m, int n, int k, const double* A, int lda, con
     kernel::rowBlockNN<1, kernel::HalfPacket>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
     i += kernel::kH;
   }
-  if (i < m) kernel::tailRowsNN(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  if (i < m) kernel::tailRows<false>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 
 /// C (m x n, ldc) = [C +] A' B, A (k x m, lda), B (k x n, ldb).
@@ -170,7 +161,7 @@ EIGEN_DONT_INLINE void gemmTN(int m, int n, int k, const double* A, int lda, con
     kernel::rowBlockTN<1, kernel::HalfPacket>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
     i += kernel::kH;
   }
-  if (i < m) kernel::tailRowsTN(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  if (i < m) kernel::tailRows<true>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 
 /// Structure of the `Rows` rows of a column-major block M (leading dimension ld, `cols`
