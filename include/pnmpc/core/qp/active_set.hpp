@@ -448,7 +448,7 @@ class ActiveSetQp {
   // condensing's) is read once: the group lengths of findRowLengths are found on A itself first,
   // then only the columns before them are normed and copied, and of A_'s columns beyond them
   // only those the last solve wrote are cleared (A_ is zero beyond group_len_ between solves).
-  // The controller's A is block lower triangular, half zeros: 12 -> 5 µs per solve (docs/qp.md).
+  // The condensing's A is block lower triangular, about half zeros (docs/qp.md).
   template <typename DA>
   bool scaleRows(const Eigen::MatrixBase<DA>& A) noexcept {
     zero_rows_ = 0;
