@@ -108,9 +108,9 @@ EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int
 
 // Both GEMMs are register-blocked on Eigen's packets (SSE, AVX, AVX-512, NEON alike), in blocks
 // of 3, 2 or 1 packets of rows by 4 columns, then one half packet where that is smaller (AVX-512),
-// with the remaining rows scalar. At the condensing's
-// sizes (16-42 rows, k = 6-30) they ran 1.3-1.4x faster than Eigen's blocked GEMM, whose packing
-// and edge kernels dominate there (Zen 2, AVX2, -O3; docs/control.md "Speed").
+// with the remaining rows scalar. At the condensing's sizes they ran 1.3-1.4x faster than
+// Eigen's blocked GEMM with 16-32 rows and k = 16-26, whose packing and edge kernels dominate
+// there, and 1.08x with 42 rows (Zen 2, AVX2, -O3; docs/control.md "Speed").
 
 /// C (m x n, leading dimension ldc) = [C +] A B, A (m x k, lda), B (k x n, ldb).
 template <int = 0>
