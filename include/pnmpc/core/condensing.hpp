@@ -200,11 +200,11 @@ class Condensing {
     for (int k = 0; k < kN; ++k) {
       Node& n = nodes_[k];
       const int nc = k * kNu;  // input columns reached by node k
-      at_ = n.AB.template leftCols<kNdx>().transpose();
       nodes_[k + 1].e = n.d;
       detail::gemvN(kNdx, kNdx, n.AB.data(), kNdx, n.e.data(), nodes_[k + 1].e.data());
       if (nc > 0) {
-        classifyRows<kNdx>(n.AB.data(), kNdx, kNdx, unit_, reach_);
+        at_ = n.AB.template leftCols<kNdx>().transpose();
+        detail::rowStructure<kNdx>(n.AB.data(), kNdx, kNdx, unit_, reach_);
         productByColumns(nc, tt, at_.data(), kNdx, kNdx, ttn, kNv);
         // M_k' is the top right block of the symmetric K_k.
         detail::gemmNN(nc, kNu, kNdx, tt, kNv, n.K.data() + kNdx * kNz, kNz, H.data() + nc * kNv,
@@ -216,7 +216,7 @@ class Condensing {
         const int row = k * kNc;
         if (nc > 0) {
           cxt_.template leftCols<kNc>() = n.Cx.transpose();
-          classifyRows<kNc>(n.Cx.data(), kNc, kNdx, unit_, reach_);
+          detail::rowStructure<kNc>(n.Cx.data(), kNc, kNdx, unit_, reach_);
           productByColumns(nc, tt, cxt_.data(), kNdx, kNc, A.data() + long(row) * kNv, kNv);
         }
         A.block(row, nc, kNc, kNu) = n.Cu;
@@ -234,7 +234,7 @@ class Condensing {
     if constexpr (kNcN > 0) {
       const int row = kN * kNc;
       cxt_.template leftCols<kNcN>() = CxN_.transpose();
-      classifyRows<kNcN>(CxN_.data(), kNcN, kNdx, unit_, reach_);
+      detail::rowStructure<kNcN>(CxN_.data(), kNcN, kNdx, unit_, reach_);
       productByColumns(kNv, tt, cxt_.data(), kNdx, kNcN, A.data() + long(row) * kNv, kNv);
       Vec<kNcN> ce = cN_;
       detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, nodes_[kN].e.data(), ce.data());
@@ -359,7 +359,7 @@ class Condensing {
     Vec<Rows> rd;
     int nd = 0;
     int unit[Rows], reach[Rows];
-    classifyRows<Rows>(J.data(), Rows, Cols, unit, reach);
+    detail::rowStructure<Rows>(J.data(), Rows, Cols, unit, reach);
     for (int i = 0; i < Rows; ++i) {
       if (unit[i] >= 0) continue;
       Jd.row(nd) = J.row(i);
@@ -377,15 +377,9 @@ class Condensing {
     }
   }
 
-  // Structure of the rows of a column-major block (detail::rowStructure in core/kernels.hpp).
-  template <int Rows>
-  static void classifyRows(const double* M, int ld, int cols, int* unit, int* reach) noexcept {
-    detail::rowStructure<Rows>(M, ld, cols, unit, reach);
-  }
-
   // C (m x cols, ldc) = Tt B for Tt (m x kNdx, leading dimension kNv) and B (kNdx x cols, ldb),
-  // with the structure of B's columns from classifyRows (unit_, reach_: the rows of B'): a unit
-  // column e_c copies column c of Tt; each run of other columns is one GEMM over the leading
+  // with the structure of B's columns from detail::rowStructure (unit_, reach_: the rows of B'): a
+  // unit column e_c copies column c of Tt; each run of other columns is one GEMM over the leading
   // rows of B its entries reach.
   void productByColumns(int m, const double* tt, const double* B, int ldb, int cols, double* C,
                         int ldc) const noexcept {
@@ -456,7 +450,7 @@ class Condensing {
   MatrixX tt_[2];               ///< T' of the forward sweep (kNv x kNdx), ping-pong
   Mat<kNdx, kNdx> at_;          ///< A_k' of the current node
   Mat<kNdx, kNcMax> cxt_;       ///< Cx_k' (or CxN') of the current node
-  int unit_[kNs], reach_[kNs];  ///< classifyRows of the current operand
+  int unit_[kNs], reach_[kNs];  ///< detail::rowStructure of the current operand
   Mat<kNcN, kNdx> CxN_ = Mat<kNcN, kNdx>::Zero();
   Vec<kNcN> cN_ = Vec<kNcN>::Zero(), loN_ = Vec<kNcN>::Zero(), hiN_ = Vec<kNcN>::Zero();
   int dropped_ = 0;

@@ -461,7 +461,6 @@ class ActiveSetQp {
       const long lds = long(A.derived().outerStride());
       Scalar* dst = A_.data();
       const long ldd = long(A_.outerStride());
-      const Scalar zero_tol = Scalar(kZeroRowNorm);
       using DynRow = Eigen::Matrix<Scalar, 1, Eigen::Dynamic>;
       long area = 0;
       for (int g = 0; 4 * g < m_; ++g) {
@@ -471,25 +470,13 @@ class ActiveSetQp {
         for (int r = r0; r < r0 + rows; ++r) {
           const Eigen::Map<const DynRow> a(src + r * lds, len);
           Eigen::Map<DynRow> d(dst + r * ldd, std::max(len, old));
-          Scalar nrm = a.norm();
-          if (!std::isfinite(nrm)) {
-            if (!((a.array() * Scalar(0)).sum() == Scalar(0))) {
-              group_len_(g) = std::max(len, old);  // keeps A_ zero beyond group_len_
-              return false;
-            }
-            nrm = a.stableNorm();
+          Scalar nrm;
+          if (!rowNorm(a, nrm)) {
+            group_len_(g) = std::max(len, old);  // keeps A_ zero beyond group_len_
+            return false;
           }
-          if (nrm <= zero_tol) {
-            ++zero_rows_;
-            row_scale_(r) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
-            bound_scale_(r) = 1;
-            d.setZero();
-          } else {
-            row_scale_(r) = Scalar(1) / nrm;
-            bound_scale_(r) = row_scale_(r);
-            d.head(len) = row_scale_(r) * a;
-            if (old > len) d.tail(old - len).setZero();
-          }
+          storeScaledRow(r, nrm, a, d.head(len));
+          if (old > len) d.tail(old - len).setZero();
         }
         group_len_(g) = len;
         area += 4L * len;
@@ -497,30 +484,39 @@ class ActiveSetQp {
       prefix_rows_ = 5 * area <= 4L * long(m_) * long(n_);
       return true;
     } else {
-      for (int i = 0; i < m_; ++i) {
-        Scalar nrm = A.row(i).norm();
-        if (!std::isfinite(nrm)) {
-          if (!((A.row(i).array() * Scalar(0)).sum() == Scalar(0))) return false;
-          nrm = A.row(i).stableNorm();
-        }
-        row_scale_(i) = nrm;
-      }
-      const Scalar zero_tol = Scalar(kZeroRowNorm);
-      for (int i = 0; i < m_; ++i) {
-        const Scalar nrm = row_scale_(i);
-        if (nrm <= zero_tol) {
-          ++zero_rows_;
-          row_scale_(i) = 0;  // a zero row: 0 in [lbA, ubA] is checked, never active
-          bound_scale_(i) = 1;
-          A_.row(i).setZero();
-        } else {
-          row_scale_(i) = Scalar(1) / nrm;
-          bound_scale_(i) = row_scale_(i);
-          A_.row(i) = row_scale_(i) * A.row(i);
-        }
-      }
+      // Every row is checked before A_ is written (its zeros beyond group_len_ must survive a
+      // rejected A).
+      for (int i = 0; i < m_; ++i)
+        if (!rowNorm(A.row(i), row_scale_(i))) return false;
+      for (int i = 0; i < m_; ++i) storeScaledRow(i, row_scale_(i), A.row(i), A_.row(i));
       findRowLengths();
       return true;
+    }
+  }
+
+  // nrm = |a| (stableNorm when the plain norm overflows); false when a has a non-finite entry.
+  template <typename Row>
+  static bool rowNorm(const Row& a, Scalar& nrm) noexcept {
+    nrm = a.norm();
+    if (std::isfinite(nrm)) return true;
+    if (!((a.array() * Scalar(0)).sum() == Scalar(0))) return false;
+    nrm = a.stableNorm();
+    return true;
+  }
+
+  // Row r of the scaled copy: d = a / nrm and its scales, or a zero row (0 in [lbA, ubA] is
+  // checked, never active) when nrm <= kZeroRowNorm.
+  template <typename Src, typename Dst>
+  void storeScaledRow(int r, Scalar nrm, const Src& a, Dst&& d) noexcept {
+    if (nrm <= Scalar(kZeroRowNorm)) {
+      ++zero_rows_;
+      row_scale_(r) = 0;
+      bound_scale_(r) = 1;
+      d.setZero();
+    } else {
+      row_scale_(r) = Scalar(1) / nrm;
+      bound_scale_(r) = row_scale_(r);
+      d = row_scale_(r) * a;
     }
   }
 
