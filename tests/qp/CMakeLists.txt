@@ -4,7 +4,7 @@ set(PNMPC_QP_GCC_FIX "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized;-Wno-uni
 
 pnmpc_add_test(qp_random_test SOURCES qp_random_test.cpp)
 pnmpc_add_test(qp_solver_test SOURCES qp_degenerate_test.cpp qp_infeasible_test.cpp
-                                      qp_limits_test.cpp)
+                                      qp_limits_test.cpp qp_kernels_test.cpp)
 foreach(t qp_random_test qp_solver_test)
   target_compile_options(${t} PRIVATE ${PNMPC_QP_GCC_FIX})
 endforeach()

@@ -14,15 +14,23 @@
 //
 // Factorisation (invariant of the class, with q = working-set size and N = [n_1..n_q] the
 // working-set normals, each signed so that constraint k reads n_k'z >= b_k):
-//     H + delta I = L L',   L^-1 N = Q1 R,   Q1 (n x q) orthonormal columns, R (q x q) upper.
-// Goldfarb-Idnani's J = L^-T [Q1 Q2] is kept implicitly: for a normal n_p, v = L^-1 n_p,
-// d1 = Q1'v, w = v - Q1 d1 (= Q2 Q2'v, computed with one re-orthogonalisation when needed),
-// primal step s = L^-T w (= J2 d2), dual step r = R^-1 d1, and n_p's is |w|^2. Adding a
+//     H + delta I = F F',  F = P L,   F^-1 N = Q1 R,   Q1 (n x q) orthonormal columns, R upper,
+// with P the permutation that reverses the order of the variables and L L' = P (H + delta I) P
+// the Cholesky factor of the reversed Hessian (the "reverse Cholesky" factor F is upper
+// triangular). Goldfarb-Idnani's J = F^-T [Q1 Q2] is kept implicitly: for a normal n_p,
+// v = F^-1 n_p, d1 = Q1'v, w = v - Q1 d1 (= Q2 Q2'v, computed with one re-orthogonalisation when
+// needed), primal step s = F^-T w (= J2 d2), dual step r = R^-1 d1, and n_p's is |w|^2. Adding a
 // constraint appends the column w/|w| to Q1 and [d1; |w|] to R (O(n)); dropping one restores R
-// with Givens rotations that are applied to Q1 as well. Bounds are cheap: L^-1 e_j is zero
-// above j (a solve with the trailing block of L); rows cost one triangular solve. L^-1 is never
-// formed: on this machine an 80x80 triangular solve with a vector takes under 1 us, forming
-// L^-1 about 25 us, which would double the cost of a new H.
+// with Givens rotations that are applied to Q1 as well. F^-1 is never formed: on this machine
+// an 80x80 triangular solve with a vector takes under 1 us, forming it about 25 us, which would
+// double the cost of a new H.
+// Why the reversed order: a normal whose last nonzero is at column len - 1 has F^-1 n zero in
+// its first n - len entries (L^-1 of a vector with n - len leading zeros keeps them), so its
+// solve costs len^2 / 2 instead of n^2 / 2. The rows of condensed MPC are such prefixes (a row
+// of node k depends on the inputs of nodes 0..k only; the controller's active rows reach 60 % of
+// the columns on average) and so is every bound (F^-1 e_j is zero in its first n - 1 - j
+// entries). rebuild() orders the working set by that length, so Q1 is zero above the start of
+// its latest column and project() multiplies only the trailing rows.
 //
 // Scaling: rows are scaled to unit Euclidean norm (and their duals unscaled on output), so that
 // tolerances are meaningful for rows of norm 7e-5 as well as 1e3.
@@ -46,6 +54,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "pnmpc/core/kernels.hpp"
 #include "pnmpc/core/qp/qp_types.hpp"
 
 namespace pnmpc::qp {
@@ -70,25 +79,36 @@ constexpr int sumSizes(int a, int b) {
 }
 
 // In-place lower Cholesky factor of the leading n x n block of column-major `a` (leading
-// dimension lda; the strict upper triangle is not read and is left as it was). Left-looking by
-// panels of 8 columns: each panel is first updated by all the columns to its left with one GEMM
-// (Eigen's blocked kernel), then factorised column by column. Returns false at the first pivot
+// dimension lda; the strict upper triangle is not read, and the panel updates overwrite the part
+// of it inside the diagonal blocks). Left-looking by panels of 8 columns: each panel is first
+// updated by all the columns to its left with one GEMM (for double the unpacked kernel of
+// core/kernels.hpp on a negated copy of the panel's rows, `work`: 8 n entries; Eigen's blocked
+// GEMM otherwise), then factorised column by column. Returns false at the first pivot
 // that is not positive (or NaN). Why not Eigen::LLT: at the sizes of condensed MPC (n = 40-120)
 // its blocked algorithm spends most of its time in calls on 16 x 16 blocks; this takes half
 // the time at n = 80 (10-12 us against 15-21 us on the benchmark machine) with the same
 // round-off.
 template <typename Scalar>
-EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda) noexcept {
+EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda, Scalar* work) noexcept {
   using Map =
       Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>, 0, Eigen::OuterStride<>>;
   constexpr int kPanel = 8;
   for (int j0 = 0; j0 < n; j0 += kPanel) {
     const int jb = n - j0 < kPanel ? n - j0 : kPanel;
     if (j0 > 0) {
-      Map panel(a + static_cast<long>(j0) * lda + j0, n - j0, jb, Eigen::OuterStride<>(lda));
-      const Map left(a + j0, n - j0, j0, Eigen::OuterStride<>(lda));
-      const Map top(a + j0, jb, j0, Eigen::OuterStride<>(lda));
-      panel.noalias() -= left * top.transpose();
+      Scalar* panel_data = a + static_cast<long>(j0) * lda + j0;
+      if constexpr (std::is_same_v<Scalar, double>) {
+        // work (j0 x jb, column-major) = -top': then panel += left work with the register-blocked
+        // kernel of core/kernels.hpp, which packs nothing (Eigen's GEMM packs both operands).
+        for (int c = 0; c < jb; ++c)
+          for (int p = 0; p < j0; ++p) work[c * j0 + p] = -a[static_cast<long>(p) * lda + j0 + c];
+        pnmpc::detail::gemmNN(n - j0, jb, j0, a + j0, lda, work, j0, panel_data, lda, true);
+      } else {
+        Map panel(panel_data, n - j0, jb, Eigen::OuterStride<>(lda));
+        const Map left(a + j0, n - j0, j0, Eigen::OuterStride<>(lda));
+        const Map top(a + j0, jb, j0, Eigen::OuterStride<>(lda));
+        panel.noalias() -= left * top.transpose();
+      }
     }
     for (int j = j0; j < j0 + jb; ++j) {
       Scalar* cj = a + static_cast<long>(j) * lda;
@@ -113,16 +133,20 @@ EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda) noexcept {
 // while it is in cache (about three times faster per vector than one solve per vector at
 // n = 80, and one pass over x per four columns of L when count = 1). dinv[j] = 1 / L(j, j):
 // multiplications instead of divisions (x0 .. x3 of a block depend on each other).
+// first (optional): first[r] is the first entry of column cols[r] that may be nonzero (the ones
+// above it are zero, and so are those of the solution): the blocks of L above it are skipped, so
+// a right-hand side with s trailing nonzeros costs s^2 / 2 instead of n^2 / 2.
 template <typename Scalar>
 EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, const Scalar* dinv,
-                                                Scalar* X, int ldx, const int* cols,
-                                                int count) noexcept {
+                                                Scalar* X, int ldx, const int* cols, int count,
+                                                const int* first = nullptr) noexcept {
   int j = 0;
   for (; j + 4 <= n; j += 4) {
     const Scalar* c0 = L + static_cast<long>(j) * ld;
     const Scalar *c1 = c0 + ld, *c2 = c1 + ld, *c3 = c2 + ld;
     const Scalar d0 = dinv[j], d1 = dinv[j + 1], d2 = dinv[j + 2], d3 = dinv[j + 3];
     for (int r = 0; r < count; ++r) {
+      if (first && first[r] >= j + 4) continue;
       Scalar* x = X + static_cast<long>(cols[r]) * ldx;
       const Scalar x0 = x[j] * d0;
       const Scalar x1 = (x[j + 1] - c0[j + 1] * x0) * d1;
@@ -138,6 +162,7 @@ EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, 
   for (; j < n; ++j) {
     const Scalar* c = L + static_cast<long>(j) * ld;
     for (int r = 0; r < count; ++r) {
+      if (first && first[r] > j) continue;
       Scalar* x = X + static_cast<long>(cols[r]) * ldx;
       const Scalar xj = x[j] * dinv[j];
       x[j] = xj;
@@ -283,6 +308,7 @@ class ActiveSetQp {
     L_.setZero(n, n);
     Lt_.setZero(n, n);
     Ldinv_.setZero(n);
+    chol_work_.setZero(8 * n, 1);
     Rdinv_.setZero(n);
     Q_.setZero(n, n);
     R_.setZero(n, n);
@@ -293,6 +319,8 @@ class ActiveSetQp {
     row_cache_.setZero(n, m);
     row_cached_.setZero(m);
     batch_.setZero(m);
+    batch_first_.setZero(m);
+    order_.setZero(n + m);
     h_.setZero(n);
     h_eff_.setZero(n);
     lb_.setZero(n);
@@ -586,12 +614,30 @@ class ActiveSetQp {
     return a > 1 ? a : Scalar(1);
   }
 
-  // x <- L^-1 x and x <- L^-T x with the factor of H + delta I (x: a full-length Vector).
+  // x <- F^-1 x and x <- F^-T x for the factor F = P L of H + delta I (P reverses the order of
+  // the variables, L L' = P (H + delta I) P; x: a full-length Vector).
   void solveL(Vector& x) const noexcept {
+    x.reverseInPlace();
     detail::solveLowerInPlace(n_, L_.data(), int(L_.outerStride()), Ldinv_.data(), x.data());
   }
   void solveLt(Vector& x) const noexcept {
     detail::solveUpperInPlace(n_, Lt_.data(), int(Lt_.outerStride()), Ldinv_.data(), x.data());
+    x.reverseInPlace();
+  }
+
+  // First entry of F^-1 n_c that can be nonzero: F^-1 e_j = L^-1 e_(n-1-j) starts at n - 1 - j,
+  // and a row that is zero beyond column len starts at n - len.
+  int normalStart(int c) const noexcept {
+    return c < n_ ? n_ - 1 - c : n_ - group_len_((c - n_) / 4);
+  }
+
+  // x = P a_i (row i of A_ reversed; its zeros beyond group_len_ become leading zeros).
+  template <typename V>
+  void loadReversedRow(int i, V&& x) const noexcept {
+    const int len = group_len_(i / 4);
+    const Scalar* a = A_.data() + static_cast<long>(i) * A_.outerStride();
+    x.head(n_ - len).setZero();
+    for (int t = 0; t < len; ++t) x(n_ - 1 - t) = a[t];
   }
 
   // x.head(q_) <- R^-1 x.head(q_) with the working set's R (column-oriented, 1 / diag(R) kept
@@ -601,23 +647,25 @@ class ActiveSetQp {
     detail::solveUpperInPlace(q_, R_.data(), int(R_.outerStride()), Rdinv_.data(), x.data());
   }
 
-  // v_ = L^-1 (sign n_c). For a bound e_j the solution is zero above j. L^-1 a_i of a row is
-  // cached until the next factorisation: in hot-started sequences the same rows re-enter.
+  // v_ = F^-1 (sign n_c), zero above v_start_ = normalStart(c): only the trailing block of L
+  // from there is used. F^-1 a_i of a row is cached until the next factorisation: in
+  // hot-started sequences the same rows re-enter.
   void transformNormal(int c, int sign) noexcept {
+    const int j = normalStart(c), k = n_ - j;
+    const int ld = int(L_.outerStride());
+    v_start_ = j;
     if (c < n_) {
-      const int k = n_ - c;
-      v_.head(c).setZero();
-      v_.tail(k).setZero();
-      v_(c) = Scalar(sign);
-      const int ld = int(L_.outerStride());
-      detail::solveLowerInPlace(k, L_.data() + static_cast<long>(c) * ld + c, ld, Ldinv_.data() + c,
-                                v_.data() + c);
+      v_.setZero();
+      v_(j) = Scalar(sign);
+      detail::solveLowerInPlace(k, L_.data() + static_cast<long>(j) * ld + j, ld, Ldinv_.data() + j,
+                                v_.data() + j);
       return;
     }
     const int i = c - n_;
     if (!row_cached_(i)) {
-      v_ = A_.row(i).transpose();
-      solveL(v_);
+      loadReversedRow(i, v_);
+      detail::solveLowerInPlace(k, L_.data() + static_cast<long>(j) * ld + j, ld, Ldinv_.data() + j,
+                                v_.data() + j);
       row_cache_.col(i) = v_;
       row_cached_(i) = 1;
     } else {
@@ -626,22 +674,26 @@ class ActiveSetQp {
     if (sign < 0) v_ = -v_;
   }
 
-  // From v_: d1_ = Q1'v, w_ = v - Q1 d1 (re-orthogonalised once when much was removed).
-  // Returns |w|^2; sets v_norm2_.
+  // From v_ (zero above v_start_): d1_ = Q1'v, w_ = v - Q1 d1 (re-orthogonalised once when much
+  // was removed). Q1 is zero above q_start_, so the products use only the rows below
+  // max(v_start_, q_start_) and q_start_; w_ is zero above w_start_. Returns |w|^2; sets
+  // v_norm2_.
   Scalar project() noexcept {
     v_norm2_ = v_.squaredNorm();
+    w_start_ = std::min(v_start_, q_start_);
     if (q_ == 0) {
       w_ = v_;
       return v_norm2_;
     }
-    auto Q1 = Q_.leftCols(q_);
-    d1_.head(q_).noalias() = Q1.transpose() * v_;
+    const int lo = std::max(v_start_, q_start_), nq = n_ - q_start_;
+    auto Q1 = Q_.block(q_start_, 0, nq, q_);
+    d1_.head(q_).noalias() = Q_.block(lo, 0, n_ - lo, q_).transpose() * v_.segment(lo, n_ - lo);
     w_ = v_;
-    w_.noalias() -= Q1 * d1_.head(q_);
+    w_.segment(q_start_, nq).noalias() -= Q1 * d1_.head(q_);
     Scalar wn2 = w_.squaredNorm();
     if (wn2 < Scalar(0.25) * v_norm2_) {
-      tmp2_.head(q_).noalias() = Q1.transpose() * w_;
-      w_.noalias() -= Q1 * tmp2_.head(q_);
+      tmp2_.head(q_).noalias() = Q1.transpose() * w_.segment(q_start_, nq);
+      w_.segment(q_start_, nq).noalias() -= Q1 * tmp2_.head(q_);
       d1_.head(q_) += tmp2_.head(q_);
       wn2 = w_.squaredNorm();
     }
@@ -657,6 +709,7 @@ class ActiveSetQp {
   void appendConstraint(int c, int sign, Scalar wn2, Scalar multiplier) noexcept {
     const Scalar wn = std::sqrt(wn2);
     Q_.col(q_) = w_ / wn;
+    q_start_ = std::min(q_start_, w_start_);
     if (q_ > 0) R_.col(q_).head(q_) = d1_.head(q_);
     R_(q_, q_) = wn;
     Rdinv_(q_) = Scalar(1) / wn;
@@ -703,7 +756,7 @@ class ActiveSetQp {
 
   // ---- the primal-dual point of the working set ---------------------------------------------
   // Solves H_d z + hv = N u, N'z = b_W (H_d = H + delta I) with the factorisation:
-  // z = L^-T (-(g - Q1 c1) + Q1 y), u = R^-1 (y + c1), g = L^-1 hv, c1 = Q1' g, R' y = b_W.
+  // z = F^-T (-(g - Q1 c1) + Q1 y), u = R^-1 (y + c1), g = F^-1 hv, c1 = Q1' g, R' y = b_W.
   // b_W is taken from the bounds (use_bounds) or from r_.
   void workingSetSolve(const Vector& hv, bool use_bounds, Vector& z_out, Vector& u_out) noexcept {
     s_ = hv;
@@ -779,24 +832,36 @@ class ActiveSetQp {
 
   // Rebuild the QR factor for ws_: equalities first, then the stored inequalities; a dependent
   // entry is dropped from the set (an inconsistent dependent equality is found later as a
-  // violated constraint, with its certificate).
+  // violated constraint, with its certificate). Within each pass the normals with the fewest
+  // nonzeros in F^-1 space come first (normalStart descending): then every column of Q1 so far
+  // is zero above the latest one's start and project() works on the trailing rows only.
   void rebuild() noexcept {
     q_ = 0;
-    // L^-1 a_i of every row of the working set not cached yet, in one blocked pass.
+    q_start_ = n_;
+    // F^-1 a_i of every row of the working set not cached yet, in one blocked pass.
     int count = 0;
     for (int i = 0; i < m_; ++i) {
       if (ws_(n_ + i) == kInactive || row_cached_(i)) continue;
-      row_cache_.col(i) = A_.row(i).transpose();
+      loadReversedRow(i, row_cache_.col(i));
       row_cached_(i) = 1;
+      batch_first_(count) = normalStart(n_ + i);
       batch_(count++) = i;
     }
     if (count > 0) {
       detail::solveLowerInPlaceColumns(n_, L_.data(), int(L_.outerStride()), Ldinv_.data(),
                                        row_cache_.data(), int(row_cache_.outerStride()),
-                                       batch_.data(), count);
+                                       batch_.data(), count, batch_first_.data());
     }
+    int total = 0;
+    for (int c = 0; c < n_ + m_; ++c)
+      if (ws_(c) != kInactive) order_(total++) = c;
+    std::sort(order_.data(), order_.data() + total, [this](int a, int b) {
+      const int sa = normalStart(a), sb = normalStart(b);
+      return sa != sb ? sa > sb : a < b;
+    });
     for (int pass = 0; pass < 2; ++pass) {
-      for (int c = 0; c < n_ + m_; ++c) {
+      for (int e = 0; e < total; ++e) {
+        const int c = order_(e);
         const int code = ws_(c);
         if (code == kInactive || (pass == 0) != (code == kEquality)) continue;
         if (q_ >= n_) {
@@ -1012,7 +1077,7 @@ class ActiveSetQp {
         }
         const Scalar t = std::min(t1, t2);
         s_ = w_;
-        solveLt(s_);  // s = L^-T w
+        solveLt(s_);  // s = F^-T w
         z_ += t * s_;
         if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
         up += t;
@@ -1180,18 +1245,25 @@ class ActiveSetQp {
   Clock::time_point start_{};
   QpInfo info_;
 
+  static constexpr int kCholWork = NV == Eigen::Dynamic ? Eigen::Dynamic : 8 * NV;
+  using CholWork = typename detail::MatrixStorage<Scalar, kCholWork, 1, Eigen::ColMajor>::type;
   SquareMatrix H_, Q_, R_;
-  SquareMatrix L_;         // H + delta I = L L' in the lower triangle (the upper one is stale)
+  SquareMatrix L_;         // P (H + delta I) P = L L' in the lower triangle (upper: stale)
   SquareMatrix Lt_;        // L' in the upper triangle, for the L^-T solves
   Vector Ldinv_;           // 1 / diag(L): the triangular solves multiply instead of divide
   Vector Rdinv_;           // 1 / diag(R) of the working set's QR
+  CholWork chol_work_;     // 8 n: one panel of the Cholesky factorisation
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
-  CacheMatrix row_cache_;  // column i: L^-1 a_i when row_cached_(i)
+  CacheMatrix row_cache_;  // column i: F^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
-  Eigen::Matrix<int, NC, 1> batch_;      // rows transformed together in rebuild()
-  Eigen::Matrix<int, NC, 1> group_len_;  // rows 4g .. 4g + 3 of A_ are zero from this column
-                                         // on (entries g <= (m - 1) / 4; see findRowLengths)
-  bool prefix_rows_ = false;             // A_ z over the row prefixes (rowPrefixProduct)
+  Eigen::Matrix<int, NC, 1> batch_;        // rows transformed together in rebuild()
+  Eigen::Matrix<int, NC, 1> batch_first_;  // their normalStart()
+  WorkingSet order_;                       // rebuild()'s order of the working set
+  int v_start_ = 0, w_start_ = 0;          // v_, w_ are zero above these entries
+  int q_start_ = 0;                        // the columns of Q1 are zero above this entry
+  Eigen::Matrix<int, NC, 1> group_len_;    // rows 4g .. 4g + 3 of A_ are zero from this column
+                                           // on (entries g <= (m - 1) / 4; see findRowLengths)
+  bool prefix_rows_ = false;               // A_ z over the row prefixes (rowPrefixProduct)
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
   RowVector bound_scale_;  // row_scale_ with 1 for zero rows: the factor of the row bounds
   ConstraintVector lo_thr_, hi_thr_;  // see prepareThresholds()
@@ -1213,8 +1285,8 @@ QpStatus ActiveSetQp<NV, NC, Scalar>::factorise() noexcept {
   for (int j = 0; j < n_; ++j) max_diag = std::max(max_diag, std::abs(H_(j, j)));
   const Scalar scale = std::max(Scalar(1), max_diag);
   delta_ = 0;
-  L_ = H_;
-  bool ok = detail::choleskyLower(n_, L_.data(), int(L_.outerStride()));
+  L_ = H_.reverse();  // P H P (see solveL)
+  bool ok = detail::choleskyLower(n_, L_.data(), int(L_.outerStride()), chol_work_.data());
   if (ok) {
     // Treat near-singular pivots as singular: pivot^2 below 1e-10 * scale.
     for (int j = 0; j < n_; ++j) {
@@ -1224,9 +1296,9 @@ QpStatus ActiveSetQp<NV, NC, Scalar>::factorise() noexcept {
   if (!ok) {
     delta_ = Scalar(settings_.psd_regularisation) * scale;
     if (!(delta_ > 0)) return QpStatus::NumericalFailure;
-    L_ = H_;
+    L_ = H_.reverse();
     L_.diagonal().array() += delta_;
-    if (!detail::choleskyLower(n_, L_.data(), int(L_.outerStride())))
+    if (!detail::choleskyLower(n_, L_.data(), int(L_.outerStride()), chol_work_.data()))
       return QpStatus::NumericalFailure;
   }
   Lt_.template triangularView<Eigen::Upper>() = L_.transpose();
