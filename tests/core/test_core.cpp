@@ -404,6 +404,36 @@ TEST(CoreCondensing, UnreachableInitialRowsAreDropped) {
   }
 }
 
+// A constraint row whose entries are finite but whose condensed row overflows in its norm (here
+// 1e200 in the obstacle row's Jacobian at one node) cannot be scaled: the condensing fails and
+// the step says so. Before session 10 such a row (its norm inf or NaN) was dropped as a zero row
+// and the step went on without it.
+struct OverflowingRowProblem : Problem {
+  int node = 5;  // the node whose obstacle row overflows; -1: none
+  void stageConstraints(int k, const State& x, const Input& u, const Param& p, Vec<kNc>& c,
+                        Vec<kNc>& lo, Vec<kNc>& hi, Mat<kNc, kNdx>& Cx,
+                        Mat<kNc, kNu>& Cu) const noexcept {
+    Problem::stageConstraints(k, x, u, p, c, lo, hi, Cx, Cu);
+    if (k == node) Cx(0, 0) = Cx(0, 1) = 1e200;
+  }
+};
+
+TEST(CoreCondensing, ARowWhoseNormOverflowsFailsTheStep) {
+  OverflowingRowProblem prob;
+  RtiSolver<OverflowingRowProblem> rti(prob);
+  for (int k = 0; k <= kN; ++k) rti.setParameter(k, detourParam());
+  const State x0 = test::Unicycle::makeState(0, 0, 0, 0);
+  rti.initialize(x0, Input(0.5, 0.0));
+  EXPECT_EQ(rti.prepare(), Status::LinearizationFailed);
+  Input u = Input::Constant(7.0);
+  EXPECT_NE(rti.feedback(x0, u), Status::Solved);
+  EXPECT_TRUE(u.allFinite());
+  prob.node = -1;  // the same problem without the overflow: solved
+  EXPECT_EQ(rti.prepare(), Status::Solved);
+  EXPECT_EQ(rti.feedback(x0, u), Status::Solved);
+  EXPECT_EQ(rti.info().dropped_rows, 2);  // only the two rows of c_0, as without the override
+}
+
 // The register-blocked GEMMs of core/kernels.hpp against Eigen's product on every path: row
 // blocks of 3, 2 and 1 packets with scalar remainder rows, 1-3 remainder columns, k = 0, k above
 // the 64-column chunk of the transposed product, leading dimensions above the row count, and
