@@ -651,25 +651,24 @@ class ActiveSetQp {
   // from there is used. F^-1 a_i of a row is cached until the next factorisation: in
   // hot-started sequences the same rows re-enter.
   void transformNormal(int c, int sign) noexcept {
-    const int j = normalStart(c), k = n_ - j;
-    const int ld = int(L_.outerStride());
+    const int j = normalStart(c), i = c - n_;
     v_start_ = j;
-    if (c < n_) {
-      v_.setZero();
-      v_(j) = Scalar(sign);
-      detail::solveLowerInPlace(k, L_.data() + static_cast<long>(j) * ld + j, ld, Ldinv_.data() + j,
-                                v_.data() + j);
-      return;
-    }
-    const int i = c - n_;
-    if (!row_cached_(i)) {
-      loadReversedRow(i, v_);
-      detail::solveLowerInPlace(k, L_.data() + static_cast<long>(j) * ld + j, ld, Ldinv_.data() + j,
-                                v_.data() + j);
-      row_cache_.col(i) = v_;
-      row_cached_(i) = 1;
-    } else {
+    if (c >= n_ && row_cached_(i)) {
       v_ = row_cache_.col(i);
+    } else {
+      if (c < n_) {
+        v_.setZero();
+        v_(j) = Scalar(1);
+      } else {
+        loadReversedRow(i, v_);
+      }
+      const int ld = int(L_.outerStride());
+      detail::solveLowerInPlace(n_ - j, L_.data() + static_cast<long>(j) * ld + j, ld,
+                                Ldinv_.data() + j, v_.data() + j);
+      if (c >= n_) {
+        row_cache_.col(i) = v_;
+        row_cached_(i) = 1;
+      }
     }
     if (sign < 0) v_ = -v_;
   }
