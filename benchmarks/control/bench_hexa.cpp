@@ -7,14 +7,8 @@ namespace {
 template <int N>
 void BM_HexaThreePairs(benchmark::State& state) {
   using C = PerceptiveController<6, 3, N>;
-  typename C::Config cfg;
-  cfg.vehicle = presets::tiltedHexarotor();
-  cfg.dt = N == 10 ? 0.1 : 0.05;
-  cfg.cameras = {test::frontCamera(), test::downCamera()};
-  cfg.pairs = {{1}, {0}, {1}};
-  runLoop<C>(state, cfg,
-             {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1), Eigen::Vector3d(0.3, 0.2, 0)},
-             hoverAt(0.3, 0.0, 1.0, 0.35), hoverAt(0.0, 0.0, 1.0), 1500);
+  runLoop<C>(state, hexaConfig<N>(), hexaMarkers(), hoverAt(0.3, 0.0, 1.0, 0.35),
+             hoverAt(0.0, 0.0, 1.0), 1500);
 }
 
 }  // namespace

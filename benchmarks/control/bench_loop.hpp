@@ -174,12 +174,61 @@ typename PerceptiveController<4, P, N>::Config quadConfig() {
   return cfg;
 }
 
+/// The seed-size configuration of the public code behind the paper: plus quad, 1.23 kg, arm
+/// 0.23 m, J = diag(0.015, 0.015, 0.007), no camera, N = 10 x 0.1 s, one RK4 step, thrust in
+/// [0.166, 6.5] N with rotor-speed-dependent rate bounds (run on 1 m position steps).
+inline PerceptiveController<4, 0, 10, true>::Config seedConfig() {
+  GtmrParameters p;
+  p.mass = 1.23;
+  p.inertia = Eigen::Vector3d(0.015, 0.015, 0.007).asDiagonal();
+  const double xs[4] = {0.23, 0.0, -0.23, 0.0}, ys[4] = {0.0, 0.23, 0.0, -0.23};
+  for (int i = 0; i < 4; ++i) {
+    RotorGeometry r;
+    r.position = Eigen::Vector3d(xs[i], ys[i], 0.0);
+    r.spin = i % 2 == 0 ? 1 : -1;
+    r.drag_to_thrust = 0.016;
+    p.rotors.push_back(r);
+  }
+  p.limits = presets::uniformLimits(4, 0.166, 6.5, -40.0, 40.0);
+  p.limits.rate_kind = RateBoundKind::Motor;
+  p.limits.motors.assign(4, presets::typicalMotor());
+  PerceptiveController<4, 0, 10, true>::Config cfg;
+  cfg.vehicle = p;
+  cfg.dt = 0.1;
+  cfg.substeps = 1;
+  cfg.weights.position = Eigen::Vector3d(30, 30, 10);
+  cfg.weights.velocity = cfg.weights.attitude = cfg.weights.angular_velocity =
+      Eigen::Vector3d::Ones();
+  cfg.weights.acceleration = cfg.weights.angular_acceleration = Eigen::Vector3d::Constant(1e-4);
+  return cfg;
+}
+
+/// Tilted hexarotor, front and down cameras, three pairs (the down camera sees two markers),
+/// horizon N: a tilted hover (0.35 rad of roll) and back.
+template <int N>
+typename PerceptiveController<6, 3, N>::Config hexaConfig() {
+  typename PerceptiveController<6, 3, N>::Config cfg;
+  cfg.vehicle = presets::tiltedHexarotor();
+  cfg.dt = N == 10 ? 0.1 : 0.05;
+  cfg.cameras = {test::frontCamera(), test::downCamera()};
+  cfg.pairs = {{1}, {0}, {1}};
+  return cfg;
+}
+inline const std::vector<Eigen::Vector3d>& hexaMarkers() {
+  static const std::vector<Eigen::Vector3d> m = {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1),
+                                                 Eigen::Vector3d(0.3, 0.2, 0)};
+  return m;
+}
+inline const std::vector<Eigen::Vector3d>& quadMarkers() {
+  static const std::vector<Eigen::Vector3d> m = {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1)};
+  return m;
+}
+
 template <int P, int N>
 void BM_QuadPairs(benchmark::State& state) {
   using C = PerceptiveController<4, P, N>;
   const typename C::Config cfg = quadConfig<P, N>();
-  runLoop<C>(state, cfg, {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1)},
-             hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
+  runLoop<C>(state, cfg, quadMarkers(), hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 
 /// Parts of prepare() (see runParts) for the quadrotor of BM_QuadPairs.
@@ -187,7 +236,6 @@ template <int P, int N>
 void BM_QuadParts(benchmark::State& state) {
   using C = PerceptiveController<4, P, N>;
   const typename C::Config cfg = quadConfig<P, N>();
-  runParts<C>(state, cfg, {Eigen::Vector3d::Zero(), Eigen::Vector3d(6, 0, 1)},
-              hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
+  runParts<C>(state, cfg, quadMarkers(), hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 }  // namespace pnmpc::bench

@@ -536,6 +536,31 @@ TEST(CoreKernels, RowStructureFindsUnitRowsAndReach) {
   EXPECT_EQ(rowStructureMismatches<26>(rng), 0);
 }
 
+// detail::allFinite on every length up to 70 (packet loops and scalar tail) with one inf, -inf or
+// NaN at every position, and on finite data with huge entries (x * 0 is 0 for every finite x).
+TEST(CoreKernels, AllFiniteFindsEveryNonFiniteEntry) {
+  const double bad[] = {std::numeric_limits<double>::infinity(),
+                        -std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::quiet_NaN()};
+  std::vector<double> x(70);
+  int misses = 0;
+  for (int n = 0; n <= 70; ++n) {
+    for (int i = 0; i < n; ++i)
+      x[i] = (i % 2 ? -1.0 : 1.0) * std::ldexp(1.0, (37 * i) % 2000 - 1000);
+    if (!detail::allFinite(x.data(), n)) ++misses;
+    for (int pos = 0; pos < n; ++pos)
+      for (double b : bad) {
+        const double keep = x[pos];
+        x[pos] = b;
+        if (detail::allFinite(x.data(), n)) ++misses;
+        x[pos] = keep;
+      }
+  }
+  EXPECT_EQ(misses, 0);
+  x.assign(70, std::numeric_limits<double>::max());
+  EXPECT_TRUE(detail::allFinite(x.data(), 70));
+}
+
 class RtiShift : public ::testing::TestWithParam<ShiftStrategy> {};
 
 TEST_P(RtiShift, ClosedLoopConvergesToSqpOptimum) {
@@ -596,6 +621,37 @@ TEST(CoreRti, HotStartUsesFewerQpIterationsThanCold) {
 // Moving at 1 m/s, 5 cm from an obstacle: no admissible deceleration or turn avoids it.
 State collisionCourse() { return test::Unicycle::makeState(1.2, 0, 0, 1.0); }
 Param smallObstacle() { return Problem::param(3.0, 0.0, 0.0, 0.0, 1.5, 0.0, 0.25); }
+
+// The hard QP reads the condensing's rows in place (QpSettings::reference_unit_rows). A copy of
+// the solver taken after prepare() gives the original's feedback even after the original has
+// moved on and re-condensed (its hot start rebinds the QP to the copy's own condensed rows).
+TEST(CoreRti, TheHardQpReadsTheCondensedRowsInPlaceAndACopyReadsItsOwn) {
+  const Problem prob;
+  RtiSolver<Problem> rti(prob, RtiSettings{});
+  setAllParams(rti, detourParam());
+  State x = test::Unicycle::makeState(0, 0, 0, 0);
+  rti.initialize(x, Input::Zero());
+  x = closedLoop(rti, prob, x, 20);
+  ASSERT_EQ(rti.prepare(), Status::Solved);
+  EXPECT_TRUE(rti.core().qp().info().rows_referenced);
+  RtiSolver<Problem> copy = rti, reference = rti;
+  Input u_ref, u_copy, u_other;
+  const Status st_ref = reference.feedback(x, u_ref);
+  ASSERT_TRUE(planUpdated(st_ref));
+  // The original takes a step from another state and prepares again: its condensed rows change.
+  State other = x;
+  other(0) += 0.1;
+  other(1) += 0.1;
+  const Status st_other = rti.feedback(other, u_other);
+  ASSERT_TRUE(planUpdated(st_other))
+      << toString(st_other) << " qp " << qp::toString(rti.info().qp_status);
+  ASSERT_EQ(rti.prepare(), Status::Solved);
+  ASSERT_GT((rti.core().condensing().A - copy.core().condensing().A).cwiseAbs().maxCoeff(), 1e-6);
+  const Status st_copy = copy.feedback(x, u_copy);
+  EXPECT_EQ(st_copy, st_ref);
+  EXPECT_TRUE(copy.core().qp().info().rows_referenced);
+  EXPECT_LT((u_copy - u_ref).lpNorm<Eigen::Infinity>(), 1e-12);
+}
 
 TEST(CoreSoftening, InfeasibleProblemIsSolvedWithSlacksAndSaysSo) {
   const Problem prob;

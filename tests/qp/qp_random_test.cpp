@@ -124,5 +124,124 @@ TEST(QpRandom, RowMajorRowsWithChangingLengthsMatchAFreshColumnMajorSolve) {
               invalid, worst);
 }
 
+// QpSettings::reference_unit_rows: one solver per size with the setting solves 40 problems in a
+// row; the rows are scaled to unit norm (zero rows kept) in most of them and left as generated
+// (so copied) in the others, with a NaN now and then. Each must be read in place exactly when
+// every row is unit or zero, be certified, and give a fresh copying solver's objective, also
+// after a hot start with a new h; referenced and copied problems alternate, so A_'s zeros beyond
+// the copied row lengths must survive the referenced solves in between. (Solutions are compared
+// by objective: the reused solver starts from the last problem's working set, and a few of
+// these random problems have two working sets that both satisfy the KKT conditions to 1e-10,
+// with solutions 1e-6 apart and objectives 1e-12 apart, whether the rows are referenced or not.)
+TEST(QpRandom, ReferencedUnitRowsGiveTheCopyingSolversSolution) {
+  std::mt19937 rng(20261218);
+  std::uniform_real_distribution<double> U01(0.0, 1.0);
+  int failures = 0, referenced = 0, copied = 0, invalid = 0;
+  double worst_kkt = 0.0, worst_obj = 0.0, worst_dz = 0.0;
+  const auto rel = [](double a, double b) { return std::abs(a - b) / std::max(1.0, std::abs(b)); };
+  for (int size = 0; size < 25; ++size) {
+    const int n = std::uniform_int_distribution<int>(2, 90)(rng);
+    const int m = std::uniform_int_distribution<int>(1, std::min(260, 3 * n))(rng);
+    QpSettings settings;
+    settings.reference_unit_rows = true;
+    ActiveSetQp<> reused(n, m, settings);
+    for (int t = 0; t < 40; ++t) {
+      test::RandomQp q = test::makeRandomQp(rng, n, m, 0.5, true, /*prefix_rows=*/true);
+      if (U01(rng) < 0.7) {
+        for (int i = 0; i < m; ++i) {
+          const double s = q.A.row(i).norm();
+          if (s == 0.0) continue;
+          q.A.row(i) /= s;
+          q.lbA(i) /= s;
+          q.ubA(i) /= s;
+        }
+      }
+      const bool poison = U01(rng) < 0.05;
+      if (poison) q.A(std::uniform_int_distribution<int>(0, m - 1)(rng), 0) = NAN;
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Ar = q.A;
+      bool all_unit = !poison;
+      for (int i = 0; i < m && all_unit; ++i) {
+        const double s2 = Ar.row(i).squaredNorm();
+        all_unit = s2 == 0.0 || std::abs(s2 - 1.0) <= 4e-12;
+      }
+      const QpStatus st = reused.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA);
+      ActiveSetQp<> fresh(n, m);
+      const QpStatus st_ref = fresh.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+      bool ok = st == st_ref && reused.info().rows_referenced == all_unit &&
+                !fresh.info().rows_referenced;
+      if (poison) {
+        ok = ok && st == QpStatus::InvalidInput;
+        ++invalid;
+      } else {
+        (all_unit ? referenced : copied) += 1;
+        const double kkt = test::independentKkt(q, reused);
+        const double obj = rel(reused.info().objective, fresh.info().objective);
+        worst_dz = std::max(worst_dz, (reused.primal() - fresh.primal()).lpNorm<Eigen::Infinity>());
+        // A hot start with a new h reads the rows again.
+        Eigen::VectorXd h2 = q.h;
+        for (int j = 0; j < n; ++j) h2(j) += 0.1 * (U01(rng) - 0.5);
+        const QpStatus hot = reused.solveHot(h2, q.lb, q.ub, q.lbA, q.ubA);
+        const QpStatus hot_ref = fresh.solveHot(h2, q.lb, q.ub, q.lbA, q.ubA);
+        q.h = h2;
+        const double kkt_hot = test::independentKkt(q, reused);
+        const double obj_hot = rel(reused.info().objective, fresh.info().objective);
+        worst_kkt = std::max({worst_kkt, kkt, kkt_hot});
+        worst_obj = std::max({worst_obj, obj, obj_hot});
+        ok = ok && st == QpStatus::Optimal && kkt < 1e-8 && obj < 1e-9 && hot == hot_ref &&
+             hot == QpStatus::Optimal && kkt_hot < 1e-8 && obj_hot < 1e-9 &&
+             reused.info().rows_referenced == all_unit;
+      }
+      if (!ok) {
+        if (failures < 10)
+          ADD_FAILURE() << "size " << size << " problem " << t << " n=" << n << " m=" << m
+                        << " status " << toString(st) << " vs " << toString(st_ref)
+                        << " referenced " << reused.info().rows_referenced << " expected "
+                        << all_unit;
+        ++failures;
+      }
+    }
+  }
+  EXPECT_EQ(failures, 0);
+  EXPECT_GT(referenced, 100);
+  EXPECT_GT(copied, 50);
+  EXPECT_GT(invalid, 0) << "the NaN case should have come up";
+  std::printf(
+      "unit rows referenced: %d, copied: %d, NaN inputs rejected: %d; worst KKT %.1e, objective "
+      "%.1e, |dz| %.1e\n",
+      referenced, copied, invalid, worst_kkt, worst_obj, worst_dz);
+}
+
+// A solver copied with the matrix it references reads the copy after rebindRows: the original
+// matrix can then change (here: be overwritten with NaN) without reaching the copy's hot start
+// (a Shooting object copied with its condensing does this before every hot start).
+TEST(QpRandom, ACopiedSolverRebindsToItsOwnCopyOfTheRows) {
+  std::mt19937 rng(20261219);
+  test::RandomQp q = test::makeRandomQp(rng, 30, 60, 0.5, false, /*prefix_rows=*/true);
+  for (int i = 0; i < 60; ++i) {
+    const double s = q.A.row(i).norm();
+    if (s == 0.0) continue;
+    q.A.row(i) /= s;
+    q.lbA(i) /= s;
+    q.ubA(i) /= s;
+  }
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  QpSettings settings;
+  settings.reference_unit_rows = true;
+  RowMajor A1 = q.A;
+  ActiveSetQp<> a(30, 60, settings);
+  ASSERT_EQ(a.solve(q.H, q.h, A1, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+  ASSERT_TRUE(a.info().rows_referenced);
+  const Eigen::VectorXd z = a.primal();
+  ActiveSetQp<> b = a;
+  const RowMajor A2 = A1;
+  ASSERT_TRUE(b.rebindRows(A2));
+  A1.setConstant(NAN);
+  ASSERT_EQ(b.solveHot(q.h, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+  EXPECT_LT((b.primal() - z).lpNorm<Eigen::Infinity>(), 1e-12);
+  ActiveSetQp<> copying(30, 60);
+  ASSERT_EQ(copying.solve(q.H, q.h, A2, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+  EXPECT_FALSE(copying.rebindRows(A2)) << "nothing to rebind when the rows were copied";
+}
+
 }  // namespace
 }  // namespace pnmpc::qp

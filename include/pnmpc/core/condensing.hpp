@@ -131,10 +131,9 @@ class Condensing {
   double linearize(const Problem& problem, const Rk4<typename Problem::Model>& rk4,
                    const std::vector<State>& xs, const std::vector<Input>& us,
                    const std::vector<Param>& ps, double regularisation) noexcept {
-    using detail::allFinite;
     const auto& model = problem.model();
     double cost = 0.0;
-    bool finite = true;
+    detail::FiniteSum finite;
     for (int k = 0; k < kN; ++k) {
       Node& n = nodes_[k];
       State xn;
@@ -155,10 +154,13 @@ class Condensing {
       cost += 0.5 * (r.array().square() * w.array()).sum();
       problem.stageConstraints(k, xs[k], us[k], ps[k], n.c, n.lo, n.hi, n.Cx, n.Cu);
       problem.inputBounds(k, n.ulo, n.uhi);
-      finite = finite && allFinite(n.AB.data(), kNdx * kNz) && allFinite(n.d.data(), kNdx) &&
-               allFinite(n.Z.data(), kNz * kNz) && allFinite(n.g.data(), kNz) &&
-               allFinite(n.c.data(), kNc) && allFinite(n.Cx.data(), kNc * kNdx) &&
-               allFinite(n.Cu.data(), kNc * kNu);
+      finite.add(n.AB.data(), kNdx * kNz);
+      finite.add(n.d.data(), kNdx);
+      finite.add(n.Z.data(), kNz * kNz);
+      finite.add(n.g.data(), kNz);
+      finite.add(n.c.data(), kNc);
+      finite.add(n.Cx.data(), kNc * kNdx);
+      finite.add(n.Cu.data(), kNc * kNu);
     }
     Node& t = nodes_[kN];
     Vec<kNrN> r, w;
@@ -169,9 +171,11 @@ class Condensing {
     t.K = t.Z;
     cost += 0.5 * (r.array().square() * w.array()).sum();
     problem.terminalConstraints(xs[kN], ps[kN], cN_, loN_, hiN_, CxN_);
-    finite = finite && allFinite(t.Z.data(), kNz * kNz) && allFinite(t.q.data(), kNdx) &&
-             allFinite(cN_.data(), kNcN) && allFinite(CxN_.data(), kNcN * kNdx);
-    return finite ? cost : std::numeric_limits<double>::quiet_NaN();
+    finite.add(t.Z.data(), kNz * kNz);
+    finite.add(t.q.data(), kNdx);
+    finite.add(cN_.data(), kNcN);
+    finite.add(CxN_.data(), kNcN * kNdx);
+    return finite.finite() ? cost : std::numeric_limits<double>::quiet_NaN();
   }
 
   /// Matrix phase and the dx0-independent vectors: H (full, symmetric), h0, A, lbA0, ubA0, lb,

@@ -242,12 +242,43 @@ EIGEN_DONT_INLINE void gemvT(int m, int k, const double* A, int lda, const doubl
       a.transpose() * Eigen::Map<const Eigen::VectorXd>(x, k);
 }
 
-/// True when all n entries are finite: sum(p * 0) is 0 unless an entry is inf or NaN. Eigen's
-/// sum() is vectorised; a hand-written sum (one serial chain) or ArrayXd::allFinite() (a scalar
-/// boolean reduction) cost ~10% of the whole prepare() at the aircraft size.
+/// Finiteness of many arrays at once: add() accumulates p * 0 over each (0 unless an entry is
+/// inf or NaN), finite() reduces once. Two packet accumulators updated by FMAs (Eigen's sum() of
+/// p * 0 multiplies and adds separately); add() is inlined, so that the condensing's seven
+/// checks per node cost no calls: with one call per array they took 2.1 % of the quad's whole
+/// step (about 70 cycles per call for 16 x 20 blocks, Zen 2). A hand-written scalar sum (one
+/// serial chain) or ArrayXd::allFinite() (a scalar boolean reduction) are slower still.
+class FiniteSum {
+ public:
+  FiniteSum() noexcept
+      : s0_(Eigen::internal::pset1<kernel::Packet>(0.0)),
+        s1_(Eigen::internal::pset1<kernel::Packet>(0.0)) {}
+  void add(const double* p, int n) noexcept {
+    using namespace Eigen::internal;
+    using kernel::kP;
+    const kernel::Packet zero = pset1<kernel::Packet>(0.0);
+    int i = 0;
+    for (; i + 2 * kP <= n; i += 2 * kP) {
+      s0_ = pmadd(ploadu<kernel::Packet>(p + i), zero, s0_);
+      s1_ = pmadd(ploadu<kernel::Packet>(p + i + kP), zero, s1_);
+    }
+    for (; i < n; ++i) tail_ += p[i] * 0.0;
+  }
+  bool finite() const noexcept {
+    return Eigen::internal::predux(Eigen::internal::padd(s0_, s1_)) + tail_ == 0.0;
+  }
+
+ private:
+  kernel::Packet s0_, s1_;
+  double tail_ = 0.0;
+};
+
+/// True when all n entries are finite (one FiniteSum).
 template <int = 0>
 EIGEN_DONT_INLINE bool allFinite(const double* p, int n) noexcept {
-  return n <= 0 || (Eigen::Map<const Eigen::ArrayXd>(p, n) * 0.0).sum() == 0.0;
+  FiniteSum f;
+  f.add(p, n);
+  return f.finite();
 }
 
 }  // namespace pnmpc::detail

@@ -118,7 +118,12 @@ class Shooting {
                                                                                          kNvSoft)),
         hs_(VectorX::Zero(kNvSoft)),
         lbs_(VectorX::Zero(kNvSoft)),
-        ubs_(VectorX::Zero(kNvSoft)) {}
+        ubs_(VectorX::Zero(kNvSoft)) {
+    // The hard QP reads the condensing's A in place (its rows are unit or zero, and A only
+    // changes before the next solve(); a copy of this object rebinds its QP to its own copy of
+    // A before a hot start). The softened QP's rows carry slacks: they are copied.
+    qp_.settings().reference_unit_rows = true;
+  }
 
   // ---- trajectory and parameters ----------------------------------------------------------
   void setParameter(int k, const Param& p) { ps_.at(static_cast<std::size_t>(k)) = p; }
@@ -202,6 +207,7 @@ class Shooting {
     const bool direct = settings_.always_soften && anySoftenable();
     if (!direct) {
       if (start == Start::Cold) qp_.resetWorkingSet();
+      if (start == Start::Hot) qp_.rebindRows(cond_.A);  // this object may be a copy
       out.status = start == Start::Hot ? qp_.solveHot(h_, lbu_, ubu_, lbA_, ubA_)
                                        : qp_.solve(cond_.H, h_, cond_.A, lbu_, ubu_, lbA_, ubA_);
       out.iterations = qp_.info().iterations;

@@ -209,6 +209,47 @@ EIGEN_DONT_INLINE void solveUpperInPlace(int n, const Scalar* U, int ld, const S
   }
 }
 
+// out[r] = |row r|^2 over the first len entries of `rows` (<= 4) rows of a row-major block
+// (leading dimension ld). For double and four rows: one pass with four packet accumulators,
+// the rows interleaved, so that the four reductions overlap (row by row, each norm waited for
+// its own chain of additions, and the scaling of condensed MPC's 412 rows took 2 cycles per
+// entry). The sum may overflow to inf for entries above 1e154: the caller then falls back to
+// a stable norm.
+template <typename Scalar>
+inline void groupSquaredNorms(const Scalar* a, long ld, int rows, int len, Scalar* out) noexcept {
+  if constexpr (std::is_same_v<Scalar, double>) {
+    if (rows == 4) {
+      using namespace Eigen::internal;
+      using Pk = pnmpc::detail::kernel::Packet;
+      constexpr int kP = pnmpc::detail::kernel::kP;
+      const double *a0 = a, *a1 = a + ld, *a2 = a + 2 * ld, *a3 = a + 3 * ld;
+      Pk s0 = pset1<Pk>(0.0), s1 = s0, s2 = s0, s3 = s0;
+      int t = 0;
+      for (; t + kP <= len; t += kP) {
+        const Pk x0 = ploadu<Pk>(a0 + t), x1 = ploadu<Pk>(a1 + t);
+        const Pk x2 = ploadu<Pk>(a2 + t), x3 = ploadu<Pk>(a3 + t);
+        s0 = pmadd(x0, x0, s0);
+        s1 = pmadd(x1, x1, s1);
+        s2 = pmadd(x2, x2, s2);
+        s3 = pmadd(x3, x3, s3);
+      }
+      out[0] = predux(s0);
+      out[1] = predux(s1);
+      out[2] = predux(s2);
+      out[3] = predux(s3);
+      for (; t < len; ++t) {
+        out[0] += a0[t] * a0[t];
+        out[1] += a1[t] * a1[t];
+        out[2] += a2[t] * a2[t];
+        out[3] += a3[t] * a3[t];
+      }
+      return;
+    }
+  }
+  using DynRow = Eigen::Matrix<Scalar, 1, Eigen::Dynamic>;
+  for (int r = 0; r < rows; ++r) out[r] = Eigen::Map<const DynRow>(a + r * ld, len).squaredNorm();
+}
+
 // True when one of the eight entries from a is nonzero (-0.0 is zero): their bits OR-ed, a
 // reduction without branches that vectorises.
 template <typename Scalar>
@@ -315,6 +356,7 @@ class ActiveSetQp {
     A_.setZero(m, n);
     row_scale_.setZero(m);
     group_len_.setZero(m);
+    copy_len_.setZero(m);
     bound_scale_.setOnes(m);
     row_cache_.setZero(n, m);
     row_cached_.setZero(m);
@@ -373,7 +415,11 @@ class ActiveSetQp {
       return finish(QpStatus::InvalidInput, t0);
     }
     H_ = H;
-    if (!((H_.array() * Scalar(0)).sum() == Scalar(0))) return finish(QpStatus::InvalidInput, t0);
+    if constexpr (std::is_same_v<Scalar, double>) {
+      if (!pnmpc::detail::allFinite(H_.data(), n_ * n_)) return finish(QpStatus::InvalidInput, t0);
+    } else if (!((H_.array() * Scalar(0)).sum() == Scalar(0))) {
+      return finish(QpStatus::InvalidInput, t0);
+    }
     H_.template triangularView<Eigen::StrictlyUpper>() = H_.transpose();  // H from its lower part
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
@@ -432,6 +478,22 @@ class ActiveSetQp {
     qr_valid_ = false;
     return true;
   }
+  /// After the solver was copied along with the matrix whose rows it reads in place
+  /// (QpInfo::rows_referenced): reads them from A, which must hold the same rows, from now on.
+  /// Returns false (and changes nothing) when the rows are not referenced or A does not fit.
+  template <typename DA>
+  bool rebindRows(const Eigen::MatrixBase<DA>& A) noexcept {
+    if constexpr ((int(DA::Flags) & Eigen::RowMajorBit) &&
+                  (int(DA::Flags) & Eigen::DirectAccessBit) &&
+                  int(DA::InnerStrideAtCompileTime) == 1) {
+      if (!a_ref_ || A.rows() != m_ || A.cols() != n_) return false;
+      a_ref_ = A.derived().data();
+      a_ref_ld_ = long(A.derived().outerStride());
+      return true;
+    } else {
+      return false;
+    }
+  }
   /// Forget the working set: the next solve starts cold.
   void resetWorkingSet() noexcept {
     ws_.setZero();
@@ -487,6 +549,8 @@ class ActiveSetQp {
                          int(DA::InnerStrideAtCompileTime) == 1) {
       const Scalar* src = A.derived().data();
       const long lds = long(A.derived().outerStride());
+      a_ref_ = nullptr;
+      if (settings_.reference_unit_rows && referenceUnitRows(src, lds)) return true;
       Scalar* dst = A_.data();
       const long ldd = long(A_.outerStride());
       using DynRow = Eigen::Matrix<Scalar, 1, Eigen::Dynamic>;
@@ -494,19 +558,27 @@ class ActiveSetQp {
       for (int g = 0; 4 * g < m_; ++g) {
         const int r0 = 4 * g, rows = std::min(4, m_ - r0);
         const int len = groupLength(src + r0 * lds, lds, rows);
-        const int old = group_len_(g);
+        const int old = copy_len_(g);
+        Scalar norm2[4];
+        detail::groupSquaredNorms(src + r0 * lds, lds, rows, len, norm2);
+        if (rows == 4 &&
+            scaleRegularGroup(r0, norm2, src + r0 * lds, lds, dst + r0 * ldd, ldd, len, old)) {
+          group_len_(g) = copy_len_(g) = len;
+          area += 4L * len;
+          continue;
+        }
         for (int r = r0; r < r0 + rows; ++r) {
           const Eigen::Map<const DynRow> a(src + r * lds, len);
           Eigen::Map<DynRow> d(dst + r * ldd, std::max(len, old));
-          Scalar nrm;
-          if (!rowNorm(a, nrm)) {
-            group_len_(g) = std::max(len, old);  // keeps A_ zero beyond group_len_
+          Scalar nrm = std::sqrt(norm2[r - r0]);
+          if (!std::isfinite(nrm) && !rowNorm(a, nrm)) {
+            group_len_(g) = copy_len_(g) = std::max(len, old);  // A_ zero beyond copy_len_
             return false;
           }
           storeScaledRow(r, nrm, a, d.head(len));
           if (old > len) d.tail(old - len).setZero();
         }
-        group_len_(g) = len;
+        group_len_(g) = copy_len_(g) = len;
         area += 4L * len;
       }
       prefix_rows_ = 5 * area <= 4L * long(m_) * long(n_);
@@ -517,7 +589,87 @@ class ActiveSetQp {
       for (int i = 0; i < m_; ++i)
         if (!rowNorm(A.row(i), row_scale_(i))) return false;
       for (int i = 0; i < m_; ++i) storeScaledRow(i, row_scale_(i), A.row(i), A_.row(i));
+      a_ref_ = nullptr;
       findRowLengths();
+      copy_len_.head(group_len_.size()) = group_len_;
+      return true;
+    }
+  }
+
+  // QpSettings::reference_unit_rows: when every row of the row-major src has a squared norm
+  // within 4e-12 of 1 or is exactly zero, the solver reads src in place (a_ref_) with scales 1,
+  // and 0 for the zero rows (as storeScaledRow gives them), and this returns true. Otherwise it
+  // returns false and src is copied: the copy then rewrites the group lengths and scales this
+  // may have set (A_ itself is untouched here: copy_len_ describes it). One pass over the rows'
+  // prefixes without writes: the copy cost the controller's predictive QP 21,000 cycles for its
+  // 412 rows (Zen 2).
+  bool referenceUnitRows(const Scalar* src, long lds) noexcept {
+    long area = 0;
+    for (int g = 0; 4 * g < m_; ++g) {
+      const int r0 = 4 * g, rows = std::min(4, m_ - r0);
+      const int len = groupLength(src + r0 * lds, lds, rows);
+      Scalar norm2[4];
+      detail::groupSquaredNorms(src + r0 * lds, lds, rows, len, norm2);
+      for (int k = 0; k < rows; ++k) {
+        const bool zero = norm2[k] == Scalar(0);
+        if (!zero && !(std::abs(norm2[k] - Scalar(1)) <= Scalar(4e-12))) {
+          zero_rows_ = 0;
+          return false;
+        }
+        zero_rows_ += zero ? 1 : 0;
+        row_scale_(r0 + k) = zero ? Scalar(0) : Scalar(1);
+        bound_scale_(r0 + k) = Scalar(1);
+      }
+      group_len_(g) = len;
+      area += 4L * len;
+    }
+    prefix_rows_ = 5 * area <= 4L * long(m_) * long(n_);
+    a_ref_ = src;
+    a_ref_ld_ = lds;
+    return true;
+  }
+
+  // The rows the solver reads: the caller's (reference_unit_rows) or the scaled copy A_.
+  const Scalar* rowData() const noexcept { return a_ref_ ? a_ref_ : A_.data(); }
+  long rowStride() const noexcept { return a_ref_ ? a_ref_ld_ : long(A_.outerStride()); }
+  using ConstRowMap = Eigen::Map<const Eigen::Matrix<Scalar, 1, Eigen::Dynamic>>;
+  ConstRowMap rowOf(int i, int len) const noexcept {
+    return ConstRowMap(rowData() + static_cast<long>(i) * rowStride(), len);
+  }
+
+  // Rows r0 .. r0 + 3 of the scaled copy at once when all four norms are finite and above
+  // kZeroRowNorm (else false, nothing written: the caller takes them one by one): the four
+  // scales with one packet square root and division, the rows scaled on interleaved packets, the
+  // zeros of the last copy beyond len (up to old) restored. Row by row, the latencies of each
+  // row's square root and division and Eigen's set-up of a dynamic-size assignment made about
+  // 80 cycles per row, whatever its length (the condensed quad has 412 rows).
+  bool scaleRegularGroup(int r0, const Scalar* norm2, const Scalar* src, long lds, Scalar* dst,
+                         long ldd, int len, int old) noexcept {
+    if constexpr (!std::is_same_v<Scalar, double> || pnmpc::detail::kernel::kP != 4) {
+      return false;
+    } else {
+      using namespace Eigen::internal;
+      using Pk = pnmpc::detail::kernel::Packet;
+      constexpr int kP = 4;
+      const Pk nrm = psqrt(ploadu<Pk>(norm2));
+      alignas(32) double nr[4];
+      pstore(nr, nrm);
+      for (int k = 0; k < 4; ++k)
+        if (!(nr[k] > kZeroRowNorm) || !(nr[k] <= std::numeric_limits<double>::max())) return false;
+      const Pk inv = pdiv(pset1<Pk>(1.0), nrm);
+      pstoreu(row_scale_.data() + r0, inv);
+      pstoreu(bound_scale_.data() + r0, inv);
+      alignas(32) double iv[4];
+      pstore(iv, inv);
+      for (int k = 0; k < 4; ++k) {
+        const double* a = src + k * lds;
+        double* d = dst + k * ldd;
+        const Pk sk = pset1<Pk>(iv[k]);
+        int t = 0;
+        for (; t + kP <= len; t += kP) pstoreu(d + t, pmul(sk, ploadu<Pk>(a + t)));
+        for (; t < len; ++t) d[t] = iv[k] * a[t];
+        for (; t < old; ++t) d[t] = 0.0;
+      }
       return true;
     }
   }
@@ -607,7 +759,7 @@ class ActiveSetQp {
   Scalar rowDot(int c, const Vector& x) const noexcept {
     if (c < n_) return x(c);
     const int len = group_len_((c - n_) / 4);
-    return A_.row(c - n_).head(len).dot(x.head(len).transpose());
+    return rowOf(c - n_, len).dot(x.head(len).transpose());
   }
   static Scalar tolScale(Scalar b) noexcept {
     const Scalar a = std::abs(b);
@@ -635,7 +787,7 @@ class ActiveSetQp {
   template <typename V>
   void loadReversedRow(int i, V&& x) const noexcept {
     const int len = group_len_(i / 4);
-    const Scalar* a = A_.data() + static_cast<long>(i) * A_.outerStride();
+    const Scalar* a = rowData() + static_cast<long>(i) * rowStride();
     x.head(n_ - len).setZero();
     for (int t = 0; t < len; ++t) x(n_ - 1 - t) = a[t];
   }
@@ -797,7 +949,7 @@ class ActiveSetQp {
         if (c < n_) {
           res_(c) -= y;
         } else {
-          res_.noalias() -= y * A_.row(c - n_).transpose();
+          res_.noalias() -= y * rowOf(c - n_, n_).transpose();
         }
         r_(k) = rhsOf(c, active_sign_(k)) - Scalar(active_sign_(k)) * valueOf(c);
       }
@@ -812,10 +964,13 @@ class ActiveSetQp {
   void updateAz() noexcept {
     if (m_ > 0) {
       if (prefix_rows_) {
-        detail::rowPrefixProduct(m_, A_.data(), long(A_.outerStride()), group_len_.data(),
-                                 z_.data(), Az_.data());
+        detail::rowPrefixProduct(m_, rowData(), rowStride(), group_len_.data(), z_.data(),
+                                 Az_.data());
       } else {
-        Az_.noalias() = A_ * z_;
+        using RowMap =
+            Eigen::Map<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>,
+                       0, Eigen::OuterStride<>>;
+        Az_.noalias() = RowMap(rowData(), m_, n_, Eigen::OuterStride<>(rowStride())) * z_;
       }
     }
     az_stale_ = false;
@@ -998,7 +1153,7 @@ class ActiveSetQp {
     if (p < n_) {
       tmp_(p) = Scalar(sign);
     } else {
-      tmp_ = Scalar(sign) * A_.row(p - n_).transpose();
+      tmp_ = Scalar(sign) * rowOf(p - n_, n_).transpose();
     }
     Scalar combo_rhs = 0, scale = 1;
     for (int k = 0; k < q_; ++k) {
@@ -1007,7 +1162,7 @@ class ActiveSetQp {
       if (c < n_) {
         tmp_(c) -= coef;
       } else {
-        tmp_.noalias() -= coef * A_.row(c - n_).transpose();
+        tmp_.noalias() -= coef * rowOf(c - n_, n_).transpose();
       }
       combo_rhs += r_(k) * rhsOf(c, active_sign_(k));
       scale = std::max(scale, std::abs(r_(k)));
@@ -1173,7 +1328,7 @@ class ActiveSetQp {
       } else {
         yc_(c - n_) += y;
         const int len = group_len_((c - n_) / 4);
-        tmp_.head(len).noalias() += y * A_.row(c - n_).head(len).transpose();
+        tmp_.head(len).noalias() += y * rowOf(c - n_, len).transpose();
       }
     }
     tmp2_.noalias() = H_ * z_;
@@ -1260,9 +1415,12 @@ class ActiveSetQp {
   WorkingSet order_;                       // rebuild()'s order of the working set
   int v_start_ = 0, w_start_ = 0;          // v_, w_ are zero above these entries
   int q_start_ = 0;                        // the columns of Q1 are zero above this entry
-  Eigen::Matrix<int, NC, 1> group_len_;    // rows 4g .. 4g + 3 of A_ are zero from this column
-                                           // on (entries g <= (m - 1) / 4; see findRowLengths)
-  bool prefix_rows_ = false;               // A_ z over the row prefixes (rowPrefixProduct)
+  Eigen::Matrix<int, NC, 1> copy_len_;     // rows 4g .. 4g + 3 of the copy A_ are zero from here
+  const Scalar* a_ref_ = nullptr;          // the caller's rows when referenced (rowData())
+  long a_ref_ld_ = 0;
+  Eigen::Matrix<int, NC, 1> group_len_;  // rows 4g .. 4g + 3 of A_ are zero from this column
+                                         // on (entries g <= (m - 1) / 4; see findRowLengths)
+  bool prefix_rows_ = false;             // A_ z over the row prefixes (rowPrefixProduct)
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
   RowVector bound_scale_;  // row_scale_ with 1 for zero rows: the factor of the row bounds
   ConstraintVector lo_thr_, hi_thr_;  // see prepareThresholds()
@@ -1407,6 +1565,7 @@ template <int NV, int NC, typename Scalar>
 QpStatus ActiveSetQp<NV, NC, Scalar>::finish(QpStatus st, Clock::time_point t0) noexcept {
   if (has_factor_) ensureAz();
   info_.status = st;
+  info_.rows_referenced = has_factor_ && a_ref_ != nullptr;
   if (st == QpStatus::InvalidInput) {
     info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
     return st;

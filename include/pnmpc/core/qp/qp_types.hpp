@@ -49,6 +49,12 @@ struct QpSettings {
   /// A warm or hot start that ends in NumericalFailure is solved again from the empty working
   /// set, within the same iteration cap and time budget (QpInfo::retried_cold).
   bool retry_cold = true;
+  /// When set, a row-major A with direct access whose rows all have unit Euclidean norm (|a|^2
+  /// within 4e-12 of 1) or are exactly zero is read in place instead of being copied and scaled
+  /// (QpInfo::rows_referenced): it must then stay alive and unchanged until the next solve(),
+  /// since solveHot() and the outputs read it too. Any other A is copied as without the setting.
+  /// The hard QP of core/shooting.hpp sets it: the condensing's rows are unit or zero.
+  bool reference_unit_rows = false;
 };
 
 /// Statistics of the last solve. Residuals are computed on the scaled problem (rows of unit
@@ -68,6 +74,7 @@ struct QpInfo {
   bool warm_started = false;          ///< started from a stored working set
   bool factorisation_reused = false;  ///< hot start: Cholesky and working-set QR kept
   bool retried_cold = false;          ///< the warm/hot start failed; solved again cold
+  bool rows_referenced = false;       ///< A read in place (QpSettings::reference_unit_rows)
 
   double maxResidual() const noexcept {
     double r = stationarity;
