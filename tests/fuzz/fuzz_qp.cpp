@@ -6,7 +6,11 @@
 //  * Optimal only with small KKT residuals in info(), a finite point, and a point that is
 //    feasible and stationary when re-checked here against the original (unscaled) data;
 //  * never Optimal on a QP made infeasible by construction (two rows built from the same row
-//    vector with contradictory bounds, or a row against a variable bound).
+//    vector with contradictory bounds, or a row against a variable bound);
+//  * with flag 8, A is passed row-major (the condensing's path) and QpSettings::
+//    reference_unit_rows is on; with flag 16 too, the rows are scaled to unit norm first: the
+//    solver must read them in place exactly when every row's squared norm is within 4e-12 of 1
+//    or zero (QpInfo::rows_referenced), and the oracles above hold either way.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -111,6 +115,7 @@ struct Qp {
   int designed_rows = 0;  // rows 0..designed_rows-1 carry the contradiction: never perturbed
   bool designed_bound = false;
   int designed_var = 0;
+  bool row_major = false;  // A passed row-major, reference_unit_rows on
 };
 
 const Eigen::IOFormat kFull(17, 0, " ", "\n", "", "", "", "");
@@ -216,6 +221,7 @@ Qp build(Bytes& b) {
   const bool special = flags & 1;     // NaN/Inf/huge values and inverted bounds
   const bool psd = flags & 2;         // H = M'M with rank(M) < n, no eps I
   const bool infeasible = flags & 4;  // a contradiction by construction
+  const bool unit_rows = flags & 16;  // rows scaled to unit norm (with their bounds)
   const int n = 1 + b.below(12);
   int m = b.below(17);
   if (infeasible && m < 2) m = 2;
@@ -279,7 +285,26 @@ Qp build(Bytes& b) {
       q.ubA(0) = kInf;
     }
   }
+  q.row_major = flags & 8;
+  if (unit_rows) {  // a positive scaling of a row and its bounds keeps the problem (and its design)
+    for (int i = 0; i < m; ++i) {
+      const double s = q.A.row(i).stableNorm();
+      if (!(s > 0.0) || !std::isfinite(s)) continue;
+      q.A.row(i) /= s;
+      q.lbA(i) /= s;
+      q.ubA(i) /= s;
+    }
+  }
   return q;
+}
+
+// Whether the solver may read A in place: every row's squared norm within 4e-12 of 1 or zero.
+bool unitRows(const Qp& q) {
+  for (int i = 0; i < q.A.rows(); ++i) {
+    const double s2 = q.A.row(i).squaredNorm();
+    if (!(s2 == 0.0 || std::abs(s2 - 1.0) <= 4e-12)) return false;
+  }
+  return true;
 }
 
 // Small changes of h and of the bounds for a hot re-solve (never of the designed rows).
@@ -314,8 +339,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   pnmpc::qp::QpSettings settings;
   settings.max_iterations = 200;
   settings.max_proximal_iterations = 50;
+  settings.reference_unit_rows = q.row_major;
   pnmpc::qp::ActiveSetQp<> solver(n, m, settings);
-  const QpStatus st = solver.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+  // The row-major copy stays alive and unchanged for the hot and the warm solve (the contract of
+  // reference_unit_rows); perturb() changes no matrix.
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Ar = q.A;
+  auto solveNew = [&]() {
+    const QpStatus s = q.row_major ? solver.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA)
+                                   : solver.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+    const bool expect = q.row_major && m > 0 && !dataInvalid(q) && unitRows(q);
+    if (s != QpStatus::InvalidInput && s != QpStatus::NumericalFailure &&
+        solver.info().rows_referenced != expect)
+      finding(expect ? "unit rows copied" : "rows read in place that are not unit", q, s);
+    return s;
+  };
+  const QpStatus st = solveNew();
   checkStatus(solver, q, st, true);
   const bool factor_kept = st != QpStatus::InvalidInput && st != QpStatus::NumericalFailure;
 
@@ -329,7 +367,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   // Warm solve: new factorisation, the working set of the hot solve.
-  const QpStatus warm = solver.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+  const QpStatus warm = solveNew();
   checkStatus(solver, q, warm, true);
   // PNMPC_FUZZ_STATS=1: one line per input (replay a corpus to see which statuses it reaches).
   static const bool stats = std::getenv("PNMPC_FUZZ_STATS") != nullptr;

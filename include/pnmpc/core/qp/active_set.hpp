@@ -604,6 +604,7 @@ class ActiveSetQp {
   // prefixes without writes: the copy cost the controller's predictive QP 21,000 cycles for its
   // 412 rows (Zen 2).
   bool referenceUnitRows(const Scalar* src, long lds) noexcept {
+    if (m_ == 0 || src == nullptr) return false;  // no rows: nothing to read
     long area = 0;
     for (int g = 0; 4 * g < m_; ++g) {
       const int r0 = 4 * g, rows = std::min(4, m_ - r0);

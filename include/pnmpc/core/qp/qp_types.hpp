@@ -51,8 +51,9 @@ struct QpSettings {
   bool retry_cold = true;
   /// When set, a row-major A with direct access whose rows all have unit Euclidean norm (|a|^2
   /// within 4e-12 of 1) or are exactly zero is read in place instead of being copied and scaled
-  /// (QpInfo::rows_referenced): it must then stay alive and unchanged until the next solve(),
-  /// since solveHot() and the outputs read it too. Any other A is copied as without the setting.
+  /// (QpInfo::rows_referenced; never for m = 0): it must then stay alive and unchanged until the
+  /// next solve(), since solveHot() and the outputs read it too. Any other A is copied as
+  /// without the setting.
   /// The hard QP of core/shooting.hpp sets it: the condensing's rows are unit or zero.
   bool reference_unit_rows = false;
 };
