@@ -212,9 +212,8 @@ EIGEN_DONT_INLINE void solveUpperInPlace(int n, const Scalar* U, int ld, const S
 // out[r] = |row r|^2 over the first len entries of `rows` (<= 4) rows of a row-major block
 // (leading dimension ld). For double and four rows: one pass with four packet accumulators,
 // the rows interleaved, so that the four reductions overlap (row by row, each norm waited for
-// its own chain of additions, and the scaling of condensed MPC's 412 rows took 2 cycles per
-// entry). The sum may overflow to inf for entries above 1e154: the caller then falls back to
-// a stable norm.
+// its own chain of additions). The sum may overflow to inf for entries above 1e154: the caller
+// then falls back to a stable norm.
 template <typename Scalar>
 inline void groupSquaredNorms(const Scalar* a, long ld, int rows, int len, Scalar* out) noexcept {
   if constexpr (std::is_same_v<Scalar, double>) {
@@ -249,6 +248,17 @@ inline void groupSquaredNorms(const Scalar* a, long ld, int rows, int len, Scala
   using DynRow = Eigen::Matrix<Scalar, 1, Eigen::Dynamic>;
   for (int r = 0; r < rows; ++r) out[r] = Eigen::Map<const DynRow>(a + r * ld, len).squaredNorm();
 }
+
+// Four doubles per packet: AVX's packet, or AVX-512's half packet; with neither (SSE, NEON) the
+// half packet holds two and scaleRegularGroup leaves the rows to the scalar path.
+template <bool FullIsFour>
+struct PacketOfFour {
+  using type = pnmpc::detail::kernel::Packet;
+};
+template <>
+struct PacketOfFour<false> {
+  using type = pnmpc::detail::kernel::HalfPacket;
+};
 
 // True when one of the eight entries from a is nonzero (-0.0 is zero): their bits OR-ed, a
 // reduction without branches that vectorises.
@@ -601,8 +611,8 @@ class ActiveSetQp {
   // and 0 for the zero rows (as storeScaledRow gives them), and this returns true. Otherwise it
   // returns false and src is copied: the copy then rewrites the group lengths and scales this
   // may have set (A_ itself is untouched here: copy_len_ describes it). One pass over the rows'
-  // prefixes without writes: the copy cost the controller's predictive QP 21,000 cycles for its
-  // 412 rows (Zen 2).
+  // prefixes without writes: for the quad's predictive QP (412 rows, Zen 2) 12,200 cycles
+  // against 21,300 for the copy (docs/qp.md, "Rows read in place").
   bool referenceUnitRows(const Scalar* src, long lds) noexcept {
     if (m_ == 0 || src == nullptr) return false;  // no rows: nothing to read
     long area = 0;
@@ -646,11 +656,11 @@ class ActiveSetQp {
   // 80 cycles per row, whatever its length (the condensed quad has 412 rows).
   bool scaleRegularGroup(int r0, const Scalar* norm2, const Scalar* src, long lds, Scalar* dst,
                          long ldd, int len, int old) noexcept {
-    if constexpr (!std::is_same_v<Scalar, double> || pnmpc::detail::kernel::kP != 4) {
+    using Pk = detail::PacketOfFour<pnmpc::detail::kernel::kP == 4>::type;
+    if constexpr (!std::is_same_v<Scalar, double> || int(sizeof(Pk) / sizeof(double)) != 4) {
       return false;
     } else {
       using namespace Eigen::internal;
-      using Pk = pnmpc::detail::kernel::Packet;
       constexpr int kP = 4;
       const Pk nrm = psqrt(ploadu<Pk>(norm2));
       alignas(32) double nr[4];
