@@ -93,6 +93,84 @@ TEST(QpWarmStart, UserWorkingSetWarmStartsASolve) {
   EXPECT_EQ(b.info().iterations, a.info().iterations);
 }
 
+// A hot start re-reads the kind of every entry of the working set from the new bounds
+// (sanitiseWorkingSet): an inactive bound or row whose two bounds became equal is an equality, a
+// working-set entry whose side became infinite leaves the set, a former equality whose bounds
+// parted is an inequality again. Both screening paths are covered: problems without equalities
+// and zero rows (only the working set's codes are read) and problems with them (every entry's
+// bounds are). Each hot solve must match a fresh cold solve of the same problem without a cold
+// retry, and report every equality as one (but zero rows, which are never in the set).
+TEST(QpWarmStart, AHotStartRereadsTheKindOfEveryEntryFromTheNewBounds) {
+  std::mt19937 rng(53);
+  std::uniform_int_distribution<int> pick(0, 1 << 20);
+  int solved = 0, plain = 0, changed_kinds = 0;
+  double worst = 0.0;
+  for (int t = 0; t < 300; ++t) {
+    const int n = 8 + t % 30, m = 2 * n;
+    test::RandomQp q = test::makeRandomQp(rng, n, m, 0.6, false, t % 2 == 1);
+    if (t % 3 == 0) {  // no equalities: the screening of the working set's codes only
+      for (int i = 0; i < n; ++i)
+        if (q.lb(i) == q.ub(i)) q.ub(i) += 1.0;
+      for (int i = 0; i < m; ++i)
+        if (q.lbA(i) == q.ubA(i)) q.ubA(i) += 1.0;
+    }
+    ActiveSetQp<> hot(n, m);
+    if (hot.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA) != QpStatus::Optimal) continue;
+    const Eigen::VectorXi ws = hot.workingSet();
+    Eigen::VectorXd lb = q.lb, ub = q.ub, lbA = q.lbA, ubA = q.ubA;
+    for (int k = 0; k < 4; ++k) {
+      int c = pick(rng) % (n + m);
+      if (k % 2 == 0)  // half the changes on the working set
+        for (int s = 0; s < n + m && ws(c) == 0; ++s) c = (c + 1) % (n + m);
+      double& lo = c < n ? lb(c) : lbA(c - n);
+      double& hi = c < n ? ub(c) : ubA(c - n);
+      switch (t % 3 == 0 ? 1 : pick(rng) % 3) {  // no new equalities where there were none
+        case 0:                                  // an equality at the current value of the entry
+          lo = hi = c < n ? hot.primal()(c) : (q.A.row(c - n) * hot.primal())(0);
+          break;
+        case 1:  // the active side becomes infinite
+          if (ws(c) == ActiveSetQp<>::kLower) lo = -test::kInf;
+          if (ws(c) == ActiveSetQp<>::kUpper) hi = test::kInf;
+          break;
+        default:  // an equality parts
+          if (lo == hi) hi += 0.5;
+          break;
+      }
+    }
+    const QpStatus st = hot.solveHot(q.h, lb, ub, lbA, ubA);
+    ActiveSetQp<> cold(n, m);
+    const QpStatus ref = cold.solve(q.H, q.h, q.A, lb, ub, lbA, ubA);
+    ASSERT_EQ(st, ref) << "problem " << t;
+    if (ref != QpStatus::Optimal) continue;
+    ++solved;
+    // Read right the first time: no cold retry, and every equality is one in the working set.
+    EXPECT_FALSE(hot.info().retried_cold) << "problem " << t;
+    for (int c = 0; c < n + m; ++c) {
+      const bool equal =
+          c < n ? lb(c) == ub(c) : lbA(c - n) == ubA(c - n) && q.A.row(c - n).squaredNorm() > 0;
+      if (equal) {
+        EXPECT_EQ(hot.workingSet()(c), ActiveSetQp<>::kEquality) << t << " " << c;
+      }
+    }
+    const bool no_equalities = (ub - lb).minCoeff() > 0 && (ubA - lbA).minCoeff() > 0;
+    plain += no_equalities ? 1 : 0;
+    for (int c = 0; c < n + m; ++c) changed_kinds += hot.workingSet()(c) != ws(c) ? 1 : 0;
+    const double err = std::abs(hot.info().objective - cold.info().objective) /
+                       std::max(1.0, std::abs(cold.info().objective));
+    worst = std::max(worst, err);
+    EXPECT_LT(err, 1e-9) << "problem " << t;
+    EXPECT_LT(hot.info().primal_feasibility, 1e-8) << "problem " << t;
+  }
+  EXPECT_GT(solved, 250);
+  EXPECT_GT(plain, 50);
+  EXPECT_GT(solved - plain, 50);
+  EXPECT_GT(changed_kinds, 300);
+  std::printf(
+      "hot starts with changed bound kinds: %d solved (%d without equalities), %d entries "
+      "changed kind, worst objective difference %.1e\n",
+      solved, plain, changed_kinds, worst);
+}
+
 // The softened QP of an infeasible-FoV start (128 variables, 252 rows; written by writeQp from
 // the closed loop of BadInput's infeasible start, session 5) with the working set it was warm
 // started from: the iterations end at a point with primal and complementarity residuals of

@@ -249,6 +249,20 @@ inline void groupSquaredNorms(const Scalar* a, long ld, int rows, int len, Scala
   for (int r = 0; r < rows; ++r) out[r] = Eigen::Map<const DynRow>(a + r * ld, len).squaredNorm();
 }
 
+// Index of the lowest set bit of a nonzero mask.
+inline int lowestSetBit(unsigned mask) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+  return __builtin_ctz(mask);
+#else
+  int i = 0;
+  while (!(mask & 1u)) {
+    mask >>= 1;
+    ++i;
+  }
+  return i;
+#endif
+}
+
 // Four doubles per packet: AVX's packet, or AVX-512's half packet; with neither (SSE, NEON) the
 // half packet holds two and scaleRegularGroup leaves the rows to the scalar path.
 template <bool FullIsFour>
@@ -840,6 +854,16 @@ class ActiveSetQp {
   // was removed). Q1 is zero above q_start_, so the products use only the rows below
   // max(v_start_, q_start_) and q_start_; w_ is zero above w_start_. Returns |w|^2; sets
   // v_norm2_.
+  // When to re-orthogonalise: one classical Gram-Schmidt pass leaves w with a component along
+  // Q1 of about eps |v| (times a modest factor in n), so w / |w| is orthogonal to Q1 to about
+  // eps |v| / |w|; a second pass is taken when |w| < kReorthogonalise |v| ("twice is enough").
+  // At 0.5, 90 % of the normals entering the quad's predictive QP take it (the FoV rows of
+  // consecutive nodes are nearly parallel: |w|^2 / |v|^2 is 0.01-0.25 for 71 % of them, below
+  // 0.01 for 21 %). Lower thresholds were tried in session 13: 0.3 would spare only a sixth of
+  // the second passes, and at 0.2 or 0.1 the working-set points drifted past workingSetDrift()'s
+  // tolerance, whose refinement rounds (up to three per QP on the quad with one pair) cost more
+  // than the passes saved (1.02-1.04x the step).
+  static constexpr double kReorthogonalise = 0.5;
   Scalar project() noexcept {
     v_norm2_ = v_.squaredNorm();
     w_start_ = std::min(v_start_, q_start_);
@@ -853,7 +877,7 @@ class ActiveSetQp {
     w_ = v_;
     w_.segment(q_start_, nq).noalias() -= Q1 * d1_.head(q_);
     Scalar wn2 = w_.squaredNorm();
-    if (wn2 < Scalar(0.25) * v_norm2_) {
+    if (wn2 < Scalar(kReorthogonalise * kReorthogonalise) * v_norm2_) {
       tmp2_.head(q_).noalias() = Q1.transpose() * w_.segment(q_start_, nq);
       w_.segment(q_start_, nq).noalias() -= Q1 * tmp2_.head(q_);
       d1_.head(q_) += tmp2_.head(q_);
@@ -1495,14 +1519,42 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
       ws_(c) = code;
     }
   };
-  // Most entries are inactive and stay so: only a zero row or lo = hi changes them.
-  for (int j = 0; j < n_; ++j) {
-    if (ws_(j) == kInactive && lb_(j) != ub_(j)) continue;
-    fix(j, lb_(j), ub_(j), false);
-  }
-  for (int i = 0; i < m_; ++i) {
-    if (ws_(n_ + i) == kInactive && lbA_(i) != ubA_(i)) continue;
-    fix(n_ + i, lbA_(i), ubA_(i), row_scale_(i) == 0);
+  auto visit = [&](int c) {
+    if (c < n_) {
+      fix(c, lb_(c), ub_(c), false);
+    } else {
+      fix(c, lbA_(c - n_), ubA_(c - n_), row_scale_(c - n_) == 0);
+    }
+  };
+  // Most entries are inactive and stay so: only a zero row or lo = hi changes them. Entries are
+  // screened eight at a time by a branch-free flag mask; without equalities and zero rows (two
+  // vectorised minima tell) only the working set's own codes are screened. With a branch per
+  // entry, mispredicted at every scattered working-set entry, this took 7.0 % of the ts2ms hot
+  // solves' time (perf, Zen 2); screened, 3.6 %.
+  auto screen = [&](int first, int count, auto&& flagged) {
+    int j = 0;
+    for (; j + 8 <= count; j += 8) {
+      unsigned mask = 0;
+      for (int k = 0; k < 8; ++k) mask |= unsigned(flagged(first + j + k)) << k;
+      while (mask != 0) {
+        visit(first + j + detail::lowestSetBit(mask));
+        mask &= mask - 1;
+      }
+    }
+    for (; j < count; ++j)
+      if (flagged(first + j)) visit(first + j);
+  };
+  const bool plain =
+      zero_rows_ == 0 && (ub_ - lb_).minCoeff() > 0 && (m_ == 0 || (ubA_ - lbA_).minCoeff() > 0);
+  if (plain) {
+    const int* ws = ws_.data();
+    screen(0, n_ + m_, [ws](int c) { return ws[c] != kInactive; });
+  } else {
+    screen(0, n_, [&](int c) { return (ws_(c) != kInactive) | (lb_(c) == ub_(c)); });
+    screen(n_, m_, [&](int c) {
+      const int i = c - n_;
+      return (ws_(c) != kInactive) | (lbA_(i) == ubA_(i)) | (row_scale_(i) == 0);
+    });
   }
   return unchanged;
 }
