@@ -473,6 +473,39 @@ TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
   std::printf("GEMM kernels: %d cases, worst difference from Eigen %.1e\n", cases, worst);
 }
 
+// The packet GEMVs of core/kernels.hpp against Eigen's product: row counts over 4 packets and
+// every remainder (3, 2, 1 packets, half packet, scalar rows), odd and even k (the two
+// accumulator sets), k = 0 and k below a packet, leading dimensions above the row count. They
+// accumulate into y, and leave the entries past m alone.
+TEST(CoreKernels, GemvMatchesEigenOnEveryBlockShape) {
+  std::mt19937 rng(12);
+  std::uniform_int_distribution<int> dm(1, 45), dk(0, 40), pad(0, 3);
+  double worst = 0.0;
+  int cases = 0;
+  for (int t = 0; t < 800; ++t) {
+    const int m = dm(rng), k = t % 10 == 0 ? 0 : dk(rng);
+    const Eigen::VectorXd x = Eigen::VectorXd::Random(std::max(k, 1));
+    const Eigen::VectorXd y0 = Eigen::VectorXd::Random(m + 3);
+    // y += A x with A of m x k stored in lda >= m rows.
+    const Eigen::MatrixXd A = Eigen::MatrixXd::Random(m + pad(rng), std::max(k, 1));
+    Eigen::VectorXd y = y0;
+    detail::gemvN(m, k, A.data(), int(A.rows()), x.data(), y.data());
+    Eigen::VectorXd ref = y0;
+    ref.head(m) += A.topLeftCorner(m, k) * x.head(k);
+    worst = std::max(worst, (y - ref).cwiseAbs().maxCoeff());
+    // y += A' x with A of k x m stored in lda >= k rows.
+    const Eigen::MatrixXd At = Eigen::MatrixXd::Random(k + pad(rng) + 1, m);
+    y = y0;
+    detail::gemvT(m, k, At.data(), int(At.rows()), x.data(), y.data());
+    ref = y0;
+    ref.head(m) += At.topRows(k).transpose() * x.head(k);
+    worst = std::max(worst, (y - ref).cwiseAbs().maxCoeff());
+    cases += 2;
+  }
+  EXPECT_LT(worst, 1e-12) << "entries past m must be untouched, the rest as Eigen's";
+  std::printf("GEMV kernels: %d cases, worst difference from Eigen %.1e\n", cases, worst);
+}
+
 // detail::rowStructure (the condensing's unit-row and reach classification) against a scalar
 // reading of each row, on blocks of 5, 16 and 26 rows (a packet remainder, whole packets, both)
 // with unit rows (1 in one column), rows that are 1 in one column and nonzero elsewhere, -1 or

@@ -6,8 +6,7 @@
 // whatever the number of problems it instantiates. They are templates only through an unused
 // defaulted parameter (`template <int = 0>`), so that a unit that includes this header and never
 // calls them (one that uses a controller compiled elsewhere) does not instantiate Eigen's GEMM.
-// The GEMMs are our own register-blocked kernels (below); the GEMVs are Eigen's. Nothing here
-// allocates.
+// The GEMMs and GEMVs are our own register-blocked kernels (below). Nothing here allocates.
 #pragma once
 
 #include <Eigen/Core>
@@ -223,13 +222,103 @@ void rowStructure(const double* M, int ld, int cols, int* unit, int* reach) noex
   }
 }
 
+namespace kernel {
+
+// y[0, RP packets) += A x over the k columns of A: two sets of RP accumulators, for the even and
+// the odd columns, so that each chain of dependent FMAs is k / 2 long (with one set, the latency
+// of a 16-long chain, about 80 cycles, bounded the 16 x 16 product).
+template <int RP, typename Pk = Packet>
+inline void gemvRowBlock(int k, const double* A, int lda, const double* x, double* y) noexcept {
+  using namespace Eigen::internal;
+  constexpr int kS = int(sizeof(Pk) / sizeof(double));
+  Pk e[RP], o[RP];
+  for (int r = 0; r < RP; ++r) {
+    e[r] = ploadu<Pk>(y + r * kS);
+    o[r] = pset1<Pk>(0.0);
+  }
+  int j = 0;
+  for (; j + 2 <= k; j += 2) {
+    const double* a = A + long(j) * lda;
+    const Pk x0 = pset1<Pk>(x[j]), x1 = pset1<Pk>(x[j + 1]);
+    for (int r = 0; r < RP; ++r) {
+      e[r] = pmadd(ploadu<Pk>(a + r * kS), x0, e[r]);
+      o[r] = pmadd(ploadu<Pk>(a + lda + r * kS), x1, o[r]);
+    }
+  }
+  if (j < k) {
+    const double* a = A + long(j) * lda;
+    const Pk x0 = pset1<Pk>(x[j]);
+    for (int r = 0; r < RP; ++r) e[r] = pmadd(ploadu<Pk>(a + r * kS), x0, e[r]);
+  }
+  for (int r = 0; r < RP; ++r) pstoreu(y + r * kS, padd(e[r], o[r]));
+}
+
+// y[0, 4) += A(:, 0..3)' x, A (k x 4 used, lda): four dot products of length k on interleaved
+// packets, then the scalar tail of k.
+inline void gemvTColumns4(int k, const double* A, int lda, const double* x, double* y) noexcept {
+  using namespace Eigen::internal;
+  const double *a0 = A, *a1 = A + lda, *a2 = A + 2L * lda, *a3 = A + 3L * lda;
+  Packet s0 = pset1<Packet>(0.0), s1 = s0, s2 = s0, s3 = s0;
+  int l = 0;
+  for (; l + kP <= k; l += kP) {
+    const Packet xl = ploadu<Packet>(x + l);
+    s0 = pmadd(ploadu<Packet>(a0 + l), xl, s0);
+    s1 = pmadd(ploadu<Packet>(a1 + l), xl, s1);
+    s2 = pmadd(ploadu<Packet>(a2 + l), xl, s2);
+    s3 = pmadd(ploadu<Packet>(a3 + l), xl, s3);
+  }
+  double t0 = predux(s0), t1 = predux(s1), t2 = predux(s2), t3 = predux(s3);
+  for (; l < k; ++l) {
+    t0 += a0[l] * x[l];
+    t1 += a1[l] * x[l];
+    t2 += a2[l] * x[l];
+    t3 += a3[l] * x[l];
+  }
+  y[0] += t0;
+  y[1] += t1;
+  y[2] += t2;
+  y[3] += t3;
+}
+
+}  // namespace kernel
+
+// The GEMVs of the condensing, the feedback and the recovery (m, k = 4-26, many calls per
+// step): packet kernels without set-up. Eigen's general GEMV, which they replace, spent most of
+// its time at these sizes in its own blocking and peeling (about 4.9 % of the quad's step).
+
 /// y (m) += A x, A (m x k, lda).
 template <int = 0>
 EIGEN_DONT_INLINE void gemvN(int m, int k, const double* A, int lda, const double* x,
                              double* y) noexcept {
+  using kernel::kP;
   if (m <= 0 || k <= 0) return;
-  const ConstMapX a(A, m, k, Eigen::OuterStride<>(lda));
-  Eigen::Map<Eigen::VectorXd>(y, m).noalias() += a * Eigen::Map<const Eigen::VectorXd>(x, k);
+  int i = 0;
+  for (; i + 4 * kP <= m; i += 4 * kP) kernel::gemvRowBlock<4>(k, A + i, lda, x, y + i);
+  switch ((m - i) / kP) {
+    case 3:
+      kernel::gemvRowBlock<3>(k, A + i, lda, x, y + i);
+      i += 3 * kP;
+      break;
+    case 2:
+      kernel::gemvRowBlock<2>(k, A + i, lda, x, y + i);
+      i += 2 * kP;
+      break;
+    case 1:
+      kernel::gemvRowBlock<1>(k, A + i, lda, x, y + i);
+      i += kP;
+      break;
+    default:
+      break;
+  }
+  if (kernel::kH < kP && i + kernel::kH <= m) {  // AVX-512: four rows as one AVX packet
+    kernel::gemvRowBlock<1, kernel::HalfPacket>(k, A + i, lda, x, y + i);
+    i += kernel::kH;
+  }
+  for (; i < m; ++i) {
+    double s = 0.0;
+    for (int j = 0; j < k; ++j) s += A[i + long(j) * lda] * x[j];
+    y[i] += s;
+  }
 }
 
 /// y (m) += A' x, A (k x m, lda).
@@ -237,9 +326,14 @@ template <int = 0>
 EIGEN_DONT_INLINE void gemvT(int m, int k, const double* A, int lda, const double* x,
                              double* y) noexcept {
   if (m <= 0 || k <= 0) return;
-  const ConstMapX a(A, k, m, Eigen::OuterStride<>(lda));
-  Eigen::Map<Eigen::VectorXd>(y, m).noalias() +=
-      a.transpose() * Eigen::Map<const Eigen::VectorXd>(x, k);
+  int i = 0;
+  for (; i + 4 <= m; i += 4) kernel::gemvTColumns4(k, A + long(i) * lda, lda, x, y + i);
+  for (; i < m; ++i) {
+    const double* a = A + long(i) * lda;
+    double s = 0.0;
+    for (int l = 0; l < k; ++l) s += a[l] * x[l];
+    y[i] += s;
+  }
 }
 
 /// Finiteness of many arrays at once: add() accumulates p * 0 over each (0 unless an entry is
