@@ -337,33 +337,39 @@ EIGEN_DONT_INLINE void gemvT(int m, int k, const double* A, int lda, const doubl
 }
 
 /// Finiteness of many arrays at once: add() accumulates p * 0 over each (0 unless an entry is
-/// inf or NaN), finite() reduces once. Two packet accumulators updated by FMAs (Eigen's sum() of
-/// p * 0 multiplies and adds separately); add() is inlined, so that the condensing's seven
-/// checks per node cost no calls: with one call per array they took 2.1 % of the quad's whole
-/// step (about 70 cycles per call for 16 x 20 blocks, Zen 2). A hand-written scalar sum (one
-/// serial chain) or ArrayXd::allFinite() (a scalar boolean reduction) are slower still.
+/// inf or NaN), finite() reduces once. Four packet accumulators updated by FMAs (Eigen's sum() of
+/// p * 0 multiplies and adds separately; with two, the chains of dependent FMAs bounded the
+/// pass, about 0.3 µs per node of the seed configuration, Zen 2). add() is inlined, so that the
+/// condensing's seven checks per node cost no calls: with one call per array they took 2.1 % of
+/// the quad's whole step (about 70 cycles per call for 16 x 20 blocks, Zen 2). A hand-written
+/// scalar sum (one serial chain) or ArrayXd::allFinite() (a scalar boolean reduction) are
+/// slower still.
 class FiniteSum {
  public:
-  FiniteSum() noexcept
-      : s0_(Eigen::internal::pset1<kernel::Packet>(0.0)),
-        s1_(Eigen::internal::pset1<kernel::Packet>(0.0)) {}
+  FiniteSum() noexcept {
+    for (kernel::Packet& a : s_) a = Eigen::internal::pset1<kernel::Packet>(0.0);
+  }
   void add(const double* p, int n) noexcept {
     using namespace Eigen::internal;
     using kernel::kP;
     const kernel::Packet zero = pset1<kernel::Packet>(0.0);
     int i = 0;
-    for (; i + 2 * kP <= n; i += 2 * kP) {
-      s0_ = pmadd(ploadu<kernel::Packet>(p + i), zero, s0_);
-      s1_ = pmadd(ploadu<kernel::Packet>(p + i + kP), zero, s1_);
+    for (; i + 4 * kP <= n; i += 4 * kP) {
+      s_[0] = pmadd(ploadu<kernel::Packet>(p + i), zero, s_[0]);
+      s_[1] = pmadd(ploadu<kernel::Packet>(p + i + kP), zero, s_[1]);
+      s_[2] = pmadd(ploadu<kernel::Packet>(p + i + 2 * kP), zero, s_[2]);
+      s_[3] = pmadd(ploadu<kernel::Packet>(p + i + 3 * kP), zero, s_[3]);
     }
+    for (; i + kP <= n; i += kP) s_[0] = pmadd(ploadu<kernel::Packet>(p + i), zero, s_[0]);
     for (; i < n; ++i) tail_ += p[i] * 0.0;
   }
   bool finite() const noexcept {
-    return Eigen::internal::predux(Eigen::internal::padd(s0_, s1_)) + tail_ == 0.0;
+    using namespace Eigen::internal;
+    return predux(padd(padd(s_[0], s_[1]), padd(s_[2], s_[3]))) + tail_ == 0.0;
   }
 
  private:
-  kernel::Packet s0_, s1_;
+  kernel::Packet s_[4];
   double tail_ = 0.0;
 };
 
