@@ -253,31 +253,35 @@ inline void gemvRowBlock(int k, const double* A, int lda, const double* x, doubl
   for (int r = 0; r < RP; ++r) pstoreu(y + r * kS, padd(e[r], o[r]));
 }
 
-// y[0, 4) += A(:, 0..3)' x, A (k x 4 used, lda): four dot products of length k on interleaved
-// packets, then the scalar tail of k.
-inline void gemvTColumns4(int k, const double* A, int lda, const double* x, double* y) noexcept {
+// out[0, 4) = the dot products of x with the four vectors a, a + ld, a + 2 ld, a + 3 ld over
+// their first len entries: four packet accumulators sharing each packet of x, then the scalar
+// tail. The columns of gemvT and the row groups of the QP's row-prefix product.
+template <typename Scalar>
+inline void dot4(int len, const Scalar* a, long ld, const Scalar* x, Scalar* out) noexcept {
   using namespace Eigen::internal;
-  const double *a0 = A, *a1 = A + lda, *a2 = A + 2L * lda, *a3 = A + 3L * lda;
-  Packet s0 = pset1<Packet>(0.0), s1 = s0, s2 = s0, s3 = s0;
+  using P = typename packet_traits<Scalar>::type;
+  constexpr int W = packet_traits<Scalar>::size;
+  const Scalar *a0 = a, *a1 = a + ld, *a2 = a + 2 * ld, *a3 = a + 3 * ld;
+  P s0 = pset1<P>(Scalar(0)), s1 = s0, s2 = s0, s3 = s0;
   int l = 0;
-  for (; l + kP <= k; l += kP) {
-    const Packet xl = ploadu<Packet>(x + l);
-    s0 = pmadd(ploadu<Packet>(a0 + l), xl, s0);
-    s1 = pmadd(ploadu<Packet>(a1 + l), xl, s1);
-    s2 = pmadd(ploadu<Packet>(a2 + l), xl, s2);
-    s3 = pmadd(ploadu<Packet>(a3 + l), xl, s3);
+  for (; l + W <= len; l += W) {
+    const P xl = ploadu<P>(x + l);
+    s0 = pmadd(ploadu<P>(a0 + l), xl, s0);
+    s1 = pmadd(ploadu<P>(a1 + l), xl, s1);
+    s2 = pmadd(ploadu<P>(a2 + l), xl, s2);
+    s3 = pmadd(ploadu<P>(a3 + l), xl, s3);
   }
-  double t0 = predux(s0), t1 = predux(s1), t2 = predux(s2), t3 = predux(s3);
-  for (; l < k; ++l) {
+  Scalar t0 = predux(s0), t1 = predux(s1), t2 = predux(s2), t3 = predux(s3);
+  for (; l < len; ++l) {
     t0 += a0[l] * x[l];
     t1 += a1[l] * x[l];
     t2 += a2[l] * x[l];
     t3 += a3[l] * x[l];
   }
-  y[0] += t0;
-  y[1] += t1;
-  y[2] += t2;
-  y[3] += t3;
+  out[0] = t0;
+  out[1] = t1;
+  out[2] = t2;
+  out[3] = t3;
 }
 
 }  // namespace kernel
@@ -327,7 +331,11 @@ EIGEN_DONT_INLINE void gemvT(int m, int k, const double* A, int lda, const doubl
                              double* y) noexcept {
   if (m <= 0 || k <= 0) return;
   int i = 0;
-  for (; i + 4 <= m; i += 4) kernel::gemvTColumns4(k, A + long(i) * lda, lda, x, y + i);
+  for (; i + 4 <= m; i += 4) {
+    double t[4];
+    kernel::dot4(k, A + long(i) * lda, long(lda), x, t);
+    for (int r = 0; r < 4; ++r) y[i + r] += t[r];
+  }
   for (; i < m; ++i) {
     const double* a = A + long(i) * lda;
     double s = 0.0;

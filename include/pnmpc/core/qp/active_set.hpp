@@ -304,35 +304,9 @@ inline bool anyNonzero8(const Scalar* a) noexcept {
 template <typename Scalar>
 EIGEN_DONT_INLINE void rowPrefixProduct(int m, const Scalar* A, long ld, const int* len4,
                                         const Scalar* z, Scalar* out) noexcept {
-  using namespace Eigen::internal;
-  using P = typename packet_traits<Scalar>::type;
-  constexpr int W = packet_traits<Scalar>::size;
   int r = 0;
-  for (int g = 0; r + 4 <= m; r += 4, ++g) {
-    const int L = len4[g];
-    const Scalar* a0 = A + r * ld;
-    const Scalar *a1 = a0 + ld, *a2 = a1 + ld, *a3 = a2 + ld;
-    P s0 = pset1<P>(Scalar(0)), s1 = s0, s2 = s0, s3 = s0;
-    int j = 0;
-    for (; j + W <= L; j += W) {
-      const P zj = ploadu<P>(z + j);
-      s0 = pmadd(ploadu<P>(a0 + j), zj, s0);
-      s1 = pmadd(ploadu<P>(a1 + j), zj, s1);
-      s2 = pmadd(ploadu<P>(a2 + j), zj, s2);
-      s3 = pmadd(ploadu<P>(a3 + j), zj, s3);
-    }
-    Scalar t0 = predux(s0), t1 = predux(s1), t2 = predux(s2), t3 = predux(s3);
-    for (; j < L; ++j) {
-      t0 += a0[j] * z[j];
-      t1 += a1[j] * z[j];
-      t2 += a2[j] * z[j];
-      t3 += a3[j] * z[j];
-    }
-    out[r] = t0;
-    out[r + 1] = t1;
-    out[r + 2] = t2;
-    out[r + 3] = t3;
-  }
+  for (int g = 0; r + 4 <= m; r += 4, ++g)
+    pnmpc::detail::kernel::dot4(len4[g], A + r * ld, ld, z, out + r);
   for (int g = m / 4; r < m; ++r) {  // the last m % 4 rows: group g's length
     const Scalar* a = A + r * ld;
     Scalar t = 0;
