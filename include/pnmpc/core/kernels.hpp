@@ -225,8 +225,8 @@ void rowStructure(const double* M, int ld, int cols, int* unit, int* reach) noex
 namespace kernel {
 
 // y[0, RP packets) += A x over the k columns of A: two sets of RP accumulators, for the even and
-// the odd columns, so that each chain of dependent FMAs is k / 2 long (with one set, the latency
-// of a 16-long chain, about 80 cycles, bounded the 16 x 16 product).
+// the odd columns, so that each chain of dependent FMAs is k / 2 long (a chain of 16 alone is
+// about 80 cycles of FMA latency on Zen 2).
 template <int RP, typename Pk = Packet>
 inline void gemvRowBlock(int k, const double* A, int lda, const double* x, double* y) noexcept {
   using namespace Eigen::internal;
@@ -286,9 +286,10 @@ inline void dot4(int len, const Scalar* a, long ld, const Scalar* x, Scalar* out
 
 }  // namespace kernel
 
-// The GEMVs of the condensing, the feedback and the recovery (m, k = 4-26, many calls per
-// step): packet kernels without set-up. Eigen's general GEMV, which they replace, spent most of
-// its time at these sizes in its own blocking and peeling (about 4.9 % of the quad's step).
+// The GEMVs of the condensing, the feedback and the recovery (m, k = 4-26, about 200 calls per
+// step): packet kernels without set-up. Eigen's general GEMV, which they replace, took about
+// 4 % of the quad's step (perf, Zen 2); these take about 3.7 %, and the step 0.986-0.991 of
+// its time (scripts/ab.sh): their operands, the nodes' blocks, come from L2.
 
 /// y (m) += A x, A (m x k, lda).
 template <int = 0>
@@ -347,11 +348,11 @@ EIGEN_DONT_INLINE void gemvT(int m, int k, const double* A, int lda, const doubl
 /// Finiteness of many arrays at once: add() accumulates p * 0 over each (0 unless an entry is
 /// inf or NaN), finite() reduces once. Four packet accumulators updated by FMAs (Eigen's sum() of
 /// p * 0 multiplies and adds separately; with two, the chains of dependent FMAs bounded the
-/// pass, about 0.3 µs per node of the seed configuration, Zen 2). add() is inlined, so that the
-/// condensing's seven checks per node cost no calls: with one call per array they took 2.1 % of
-/// the quad's whole step (about 70 cycles per call for 16 x 20 blocks, Zen 2). A hand-written
-/// scalar sum (one serial chain) or ArrayXd::allFinite() (a scalar boolean reduction) are
-/// slower still.
+/// pass, about a fifth of the seed configuration's linearisation outside its calls, perf on
+/// Zen 2). add() is inlined, so that the condensing's seven checks per node cost no calls: with
+/// one call per array they took 2.1 % of the quad's whole step (about 70 cycles per call for
+/// 16 x 20 blocks, Zen 2). A hand-written scalar sum (one serial chain) or ArrayXd::allFinite()
+/// (a scalar boolean reduction) are slower still.
 class FiniteSum {
  public:
   FiniteSum() noexcept {
