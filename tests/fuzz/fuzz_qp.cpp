@@ -9,8 +9,8 @@
 //    vector with contradictory bounds, or a row against a variable bound);
 //  * with flag 8, A is passed row-major (the condensing's path) and QpSettings::
 //    reference_unit_rows is on; with flag 16 too, the rows are scaled to unit norm first: the
-//    solver must read them in place exactly when every row's squared norm is within 4e-12 of 1
-//    or zero (QpInfo::rows_referenced), and the oracles above hold either way.
+//    solver must read them in place exactly when every row's squared norm is within kUnitRowTol of
+//    1 or zero (QpInfo::rows_referenced), and the oracles above hold either way.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -298,11 +298,12 @@ Qp build(Bytes& b) {
   return q;
 }
 
-// Whether the solver may read A in place: every row's squared norm within 4e-12 of 1 or zero.
+// Whether the solver may read A in place: every row's squared norm within kUnitRowTol of 1 or
+// zero.
 bool unitRows(const Qp& q) {
   for (int i = 0; i < q.A.rows(); ++i) {
     const double s2 = q.A.row(i).squaredNorm();
-    if (!(s2 == 0.0 || std::abs(s2 - 1.0) <= 4e-12)) return false;
+    if (!(s2 == 0.0 || std::abs(s2 - 1.0) <= pnmpc::qp::kUnitRowTol)) return false;
   }
   return true;
 }

@@ -162,7 +162,7 @@ TEST(QpRandom, ReferencedUnitRowsGiveTheCopyingSolversSolution) {
       bool all_unit = !poison;
       for (int i = 0; i < m && all_unit; ++i) {
         const double s2 = Ar.row(i).squaredNorm();
-        all_unit = s2 == 0.0 || std::abs(s2 - 1.0) <= 4e-12;
+        all_unit = s2 == 0.0 || std::abs(s2 - 1.0) <= kUnitRowTol;
       }
       const QpStatus st = reused.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA);
       ActiveSetQp<> fresh(n, m);

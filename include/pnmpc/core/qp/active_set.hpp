@@ -579,7 +579,7 @@ class ActiveSetQp {
         group_len_(g) = copy_len_(g) = len;
         area += 4L * len;
       }
-      prefix_rows_ = 5 * area <= 4L * long(m_) * long(n_);
+      setPrefixRows(area);
       return true;
     } else {
       // Every row is checked before A_ is written (its zeros beyond group_len_ must survive a
@@ -589,14 +589,14 @@ class ActiveSetQp {
       for (int i = 0; i < m_; ++i) storeScaledRow(i, row_scale_(i), A.row(i), A_.row(i));
       a_ref_ = nullptr;
       findRowLengths();
-      copy_len_.head(group_len_.size()) = group_len_;
+      copy_len_ = group_len_;
       return true;
     }
   }
 
   // QpSettings::reference_unit_rows: when every row of the row-major src has a squared norm
-  // within 4e-12 of 1 or is exactly zero, the solver reads src in place (a_ref_) with scales 1,
-  // and 0 for the zero rows (as storeScaledRow gives them), and this returns true. Otherwise it
+  // within kUnitRowTol of 1 or is exactly zero, the solver reads src in place (a_ref_) with scales
+  // 1, and 0 for the zero rows (as storeScaledRow gives them), and this returns true. Otherwise it
   // returns false and src is copied: the copy then rewrites the group lengths and scales this
   // may have set (A_ itself is untouched here: copy_len_ describes it). One pass over the rows'
   // prefixes without writes: for the quad's predictive QP (412 rows, Zen 2) 12,200 cycles
@@ -611,7 +611,7 @@ class ActiveSetQp {
       detail::groupSquaredNorms(src + r0 * lds, lds, rows, len, norm2);
       for (int k = 0; k < rows; ++k) {
         const bool zero = norm2[k] == Scalar(0);
-        if (!zero && !(std::abs(norm2[k] - Scalar(1)) <= Scalar(4e-12))) {
+        if (!zero && !(std::abs(norm2[k] - Scalar(1)) <= Scalar(kUnitRowTol))) {
           zero_rows_ = 0;
           return false;
         }
@@ -622,7 +622,7 @@ class ActiveSetQp {
       group_len_(g) = len;
       area += 4L * len;
     }
-    prefix_rows_ = 5 * area <= 4L * long(m_) * long(n_);
+    setPrefixRows(area);
     a_ref_ = src;
     a_ref_ld_ = lds;
     return true;
@@ -735,7 +735,7 @@ class ActiveSetQp {
       group_len_(g) = len;
       area += 4L * len;
     }
-    prefix_rows_ = 5 * area <= 4L * long(m_) * long(n_);
+    setPrefixRows(area);
   }
 
   // The row bounds in the scaling of A_ (zero rows keep theirs: bound_scale_ = 1).
@@ -969,6 +969,10 @@ class ActiveSetQp {
     }
     if (with_az) updateAz();
   }
+
+  // The row-prefix products pay when the rows' prefixes (their groups' lengths, `area` entries
+  // in all) cover at most 80 % of A.
+  void setPrefixRows(long area) noexcept { prefix_rows_ = 5 * area <= 4L * long(m_) * long(n_); }
 
   void updateAz() noexcept {
     if (m_ > 0) {
@@ -1524,10 +1528,10 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
     const int* ws = ws_.data();
     screen(0, n_ + m_, [ws](int c) { return ws[c] != kInactive; });
   } else {
-    screen(0, n_, [&](int c) { return (ws_(c) != kInactive) | (lb_(c) == ub_(c)); });
+    screen(0, n_, [&](int c) { return (int(ws_(c) != kInactive) | int(lb_(c) == ub_(c))) != 0; });
     screen(n_, m_, [&](int c) {
       const int i = c - n_;
-      return (ws_(c) != kInactive) | (lbA_(i) == ubA_(i)) | (row_scale_(i) == 0);
+      return (int(ws_(c) != kInactive) | int(lbA_(i) == ubA_(i)) | int(row_scale_(i) == 0)) != 0;
     });
   }
   return unchanged;

@@ -35,6 +35,11 @@ inline const char* toString(QpStatus status) noexcept {
 /// 1e154 turn ordinary rows into "zero rows" and lose a contradiction; fuzz finding 5).
 inline constexpr double kZeroRowNorm = 1e-14;
 
+/// QpSettings::reference_unit_rows: a row counts as unit when its squared norm is within this of
+/// 1 (a row scaled by 1 / |a| in double, as the condensing scales its rows, is within about
+/// n eps of 1).
+inline constexpr double kUnitRowTol = 4e-12;
+
 /// Solver settings. Tolerances are relative: a violation of constraint i counts when it exceeds
 /// `feasibility_tol * max(1, |bound_i|)`, rows being scaled to unit Euclidean norm first.
 struct QpSettings {
@@ -50,9 +55,9 @@ struct QpSettings {
   /// set, within the same iteration cap and time budget (QpInfo::retried_cold).
   bool retry_cold = true;
   /// When set, a row-major A with direct access whose rows all have unit Euclidean norm (|a|^2
-  /// within 4e-12 of 1) or are exactly zero is read in place instead of being copied and scaled
-  /// (QpInfo::rows_referenced; never for m = 0): it must then stay alive and unchanged until the
-  /// next solve(), since solveHot() and the outputs read it too. Any other A is copied as
+  /// within kUnitRowTol of 1) or are exactly zero is read in place instead of being copied and
+  /// scaled (QpInfo::rows_referenced; never for m = 0): it must then stay alive and unchanged until
+  /// the next solve(), since solveHot() and the outputs read it too. Any other A is copied as
   /// without the setting.
   /// The hard QP of core/shooting.hpp sets it: the condensing's rows are unit or zero.
   bool reference_unit_rows = false;
