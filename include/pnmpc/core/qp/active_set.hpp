@@ -524,8 +524,8 @@ class ActiveSetQp {
     // hi > -inf all hold iff hi - lo >= 0 (NaN for a NaN and for equal infinite bounds, -inf for
     // lo = +inf or hi = -inf). Vectorised reductions; NaN propagates through the minimum.
     if (!((h_.array() * Scalar(0)).sum() == Scalar(0))) return QpStatus::InvalidInput;
-    const Scalar gap = (ub_ - lb_).template minCoeff<Eigen::PropagateNaN>();
-    if (!(gap >= 0)) return QpStatus::InvalidInput;
+    bound_gap_ = (ub_ - lb_).template minCoeff<Eigen::PropagateNaN>();
+    if (!(bound_gap_ >= 0)) return QpStatus::InvalidInput;
     if (m_ > 0 && !((ubA_ - lbA_).template minCoeff<Eigen::PropagateNaN>() >= 0))
       return QpStatus::InvalidInput;
     return QpStatus::Optimal;
@@ -1408,6 +1408,7 @@ class ActiveSetQp {
   bool az_stale_ = true;       // Az_ does not belong to z_
   bool dual_feasible_ = true;  // false: dropNegativeMultipliers stopped at the iteration cap
   int zero_rows_ = 0;
+  Scalar bound_gap_ = 0;  // min(ub - lb) of the last loadVectors(): 0 when a bound is an equality
   Scalar delta_ = 0;
   Clock::time_point start_{};
   QpInfo info_;
@@ -1505,9 +1506,10 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
     }
   };
   // Most entries are inactive and stay so: only a zero row or lo = hi changes them. Entries are
-  // screened eight at a time by a branch-free flag mask; without equalities and zero rows (two
-  // vectorised minima tell) only the working set's own codes are screened. With a branch per
-  // entry, mispredicted at every scattered working-set entry, this took 7.0 % of the ts2ms hot
+  // screened eight at a time by a branch-free flag mask; without equalities and zero rows only
+  // the working set's own codes are screened (the bounds' gap is loadVectors'; the rows' is taken
+  // again here, after the scaling, which may round two close bounds to one value). With a branch
+  // per entry, mispredicted at every scattered working-set entry, this took 7.0 % of the ts2ms hot
   // solves' time (perf, Zen 2); screened, 3.6 %.
   auto screen = [&](int first, int count, auto&& flagged) {
     int j = 0;
@@ -1522,8 +1524,7 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
     for (; j < count; ++j)
       if (flagged(first + j)) visit(first + j);
   };
-  const bool plain =
-      zero_rows_ == 0 && (ub_ - lb_).minCoeff() > 0 && (m_ == 0 || (ubA_ - lbA_).minCoeff() > 0);
+  const bool plain = zero_rows_ == 0 && bound_gap_ > 0 && (m_ == 0 || (ubA_ - lbA_).minCoeff() > 0);
   if (plain) {
     const int* ws = ws_.data();
     screen(0, n_ + m_, [ws](int c) { return ws[c] != kInactive; });
