@@ -506,6 +506,69 @@ TEST(CoreKernels, GemvMatchesEigenOnEveryBlockShape) {
   std::printf("GEMV kernels: %d cases, worst difference from Eigen %.1e\n", cases, worst);
 }
 
+// detail::gaussNewtonProduct (Z = J'WJ and g = J'Wr with the unit rows taken apart) against
+// the dense products, for 26 x 20 and 22 x 16 blocks (the GTMR's stage and terminal shapes):
+// unit rows (also in columns no other row reaches), zero rows, columns only unit rows reach (a
+// tail, as for the GTMR's inputs, or scattered), no other rows at all, and a NaN, which must
+// reach Z. Z is written with a leading dimension of 23 and nothing outside its Cols x Cols block
+// may change.
+template <int Rows, int Cols>
+double gaussNewtonWorst(std::mt19937& rng, int* nan_missed) {
+  std::uniform_int_distribution<int> kind(0, 4), col(0, Cols - 1), pattern(0, 3);
+  std::uniform_real_distribution<double> wd(0.0, 30.0);
+  double worst = 0.0;
+  for (int t = 0; t < 400; ++t) {
+    Eigen::Matrix<double, Rows, Cols> J = Eigen::Matrix<double, Rows, Cols>::Random();
+    // Columns no non-unit row touches: none, a tail (prefix kept), or a scattered set.
+    Eigen::Matrix<bool, Cols, 1> dead = Eigen::Matrix<bool, Cols, 1>::Constant(false);
+    const int p = pattern(rng);
+    for (int j = 0; j < Cols; ++j)
+      dead(j) = (p == 1 && j >= Cols - 4) || (p == 2 && (j % 3 == 0 || j > Cols - 3)) || p == 3;
+    for (int i = 0; i < Rows; ++i) {
+      const int k = kind(rng);
+      if (k == 0) {  // unit row, possibly in a dead column
+        J.row(i).setZero();
+        J(i, col(rng)) = 1.0;
+      } else if (k == 1) {
+        J.row(i).setZero();
+      } else {
+        for (int j = 0; j < Cols; ++j)
+          if (dead(j)) J(i, j) = 0.0;
+      }
+    }
+    const Eigen::Matrix<double, Rows, 1> r = Eigen::Matrix<double, Rows, 1>::Random();
+    Eigen::Matrix<double, Rows, 1> w;
+    for (int i = 0; i < Rows; ++i) w(i) = wd(rng);
+    const bool with_nan = t % 25 == 0;
+    if (with_nan) J(t % Rows, col(rng)) = std::numeric_limits<double>::quiet_NaN();
+    Eigen::Matrix<double, 23, Cols + 2> Zs = Eigen::Matrix<double, 23, Cols + 2>::Constant(7.0);
+    Eigen::Matrix<double, Cols, 1> g = Eigen::Matrix<double, Cols, 1>::Constant(7.0);
+    detail::gaussNewtonProduct<Rows, Cols>(J, w, r, Zs.data(), 23, g.data());
+    if (with_nan) {
+      if (Zs.topLeftCorner(Cols, Cols).allFinite()) ++*nan_missed;
+      continue;
+    }
+    const Eigen::Matrix<double, Cols, Cols> Zref = J.transpose() * w.asDiagonal() * J;
+    const Eigen::Matrix<double, Cols, 1> gref = J.transpose() * w.asDiagonal() * r;
+    worst = std::max(worst, (Zs.topLeftCorner(Cols, Cols) - Zref).cwiseAbs().maxCoeff());
+    worst = std::max(worst, (g - gref).cwiseAbs().maxCoeff());
+    // Outside the block: untouched.
+    if ((Zs.bottomRows(23 - Cols).array() != 7.0).any() || (Zs.rightCols(2).array() != 7.0).any())
+      worst = std::numeric_limits<double>::infinity();
+  }
+  return worst;
+}
+
+TEST(CoreCondensing, GaussNewtonProductEqualsTheDenseOne) {
+  std::mt19937 rng(21);
+  int nan_missed = 0;
+  const double worst = std::max(gaussNewtonWorst<26, 20>(rng, &nan_missed),
+                                gaussNewtonWorst<22, 16>(rng, &nan_missed));
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ(nan_missed, 0) << "a NaN in J must make Z non-finite";
+  std::printf("J'WJ: 800 blocks, worst difference from the dense product %.1e\n", worst);
+}
+
 // detail::rowStructure (the condensing's unit-row and reach classification) against a scalar
 // reading of each row, on blocks of 5, 16 and 26 rows (a packet remainder, whole packets, both)
 // with unit rows (1 in one column), rows that are 1 in one column and nonzero elsewhere, -1 or

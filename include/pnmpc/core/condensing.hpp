@@ -46,6 +46,43 @@
 #include "pnmpc/core/ocp.hpp"
 
 namespace pnmpc {
+namespace detail {
+
+/// Z (Cols x Cols, leading dimension ldz) = J'W J and g = J'W r for a diagonal W = diag(w).
+/// A unit row of J (a residual that is one coordinate: position, velocity, rate and input errors)
+/// adds w_i to one diagonal entry of Z and w_i r_i to one entry of g; the other rows are gathered
+/// and go through one GEMM (about half of the GTMR's rows are unit rows). A GEMM over only the
+/// columns those rows reach (16 of 20 for the GTMR: no such row reaches the inputs) was measured
+/// in session 14 and took as long: at 13 x 20 x 20 the row gathers and the kernel's transposed
+/// copies cost more than the FMAs (about 2,000 cycles per call either way, Zen 2).
+template <int Rows, int Cols>
+void gaussNewtonProduct(const Eigen::Matrix<double, Rows, Cols>& J,
+                        const Eigen::Matrix<double, Rows, 1>& w,
+                        const Eigen::Matrix<double, Rows, 1>& r, double* Z, int ldz,
+                        double* g) noexcept {
+  Eigen::Matrix<double, Rows, Cols> Jd, WJd;
+  Eigen::Matrix<double, Rows, 1> rd;
+  int nd = 0;
+  int unit[Rows], reach[Rows];
+  rowStructure<Rows>(J.data(), Rows, Cols, unit, reach);
+  for (int i = 0; i < Rows; ++i) {
+    if (unit[i] >= 0) continue;
+    Jd.row(nd) = J.row(i);
+    WJd.row(nd) = w(i) * J.row(i);
+    rd(nd) = r(i);
+    ++nd;
+  }
+  gemmTN(Cols, Cols, nd, Jd.data(), Rows, WJd.data(), Rows, Z, ldz, false);
+  for (int j = 0; j < Cols; ++j) g[j] = 0.0;
+  gemvT(Cols, nd, WJd.data(), Rows, rd.data(), g);
+  for (int i = 0; i < Rows; ++i) {
+    if (unit[i] < 0) continue;
+    Z[unit[i] * (ldz + 1)] += w(i);
+    g[unit[i]] += w(i) * r(i);
+  }
+}
+
+}  // namespace detail
 
 template <class Problem>
 class Condensing {
@@ -147,7 +184,7 @@ class Condensing {
       Mat<kNr, kNz> J;
       J.template leftCols<kNdx>() = Jx;
       J.template rightCols<kNu>() = Ju;
-      gaussNewton<kNr, kNz>(J, w, r, n.Z.data(), kNz, n.g.data());  // Z = J'W J, g = J'W r
+      detail::gaussNewtonProduct<kNr, kNz>(J, w, r, n.Z.data(), kNz, n.g.data());  // J'WJ, J'Wr
       n.Z.diagonal().template tail<kNu>().array() += regularisation;
       n.q = n.g.template head<kNdx>();
       n.r = n.g.template tail<kNu>();
@@ -167,7 +204,7 @@ class Condensing {
     Mat<kNrN, kNdx> Jx;
     problem.terminalResidual(xs[kN], ps[kN], r, Jx);
     problem.terminalWeights(w);
-    gaussNewton<kNrN, kNdx>(Jx, w, r, t.Z.data(), kNz, t.q.data());
+    detail::gaussNewtonProduct<kNrN, kNdx>(Jx, w, r, t.Z.data(), kNz, t.q.data());
     t.K = t.Z;
     cost += 0.5 * (r.array().square() * w.array()).sum();
     problem.terminalConstraints(xs[kN], ps[kN], cN_, loN_, hiN_, CxN_);
@@ -350,35 +387,6 @@ class Condensing {
   // Columns of row g that can be nonzero: the inputs of the nodes up to the row's own.
   static constexpr int reach(int g) noexcept {
     return g < kN * kNc ? (g / (kNc > 0 ? kNc : 1) + 1) * kNu : kNv;
-  }
-
-  // Z (Cols x Cols, leading dimension ldz) = J'W J and g = J'W r for a diagonal W = diag(w).
-  // A unit row of J (a residual that is one coordinate: position, velocity, rate and input
-  // errors) adds w_i to one diagonal entry of Z and w_i r_i to one entry of g; the other rows are
-  // gathered and go through one GEMM (about half of the GTMR's rows are unit rows).
-  template <int Rows, int Cols>
-  static void gaussNewton(const Mat<Rows, Cols>& J, const Vec<Rows>& w, const Vec<Rows>& r,
-                          double* Z, int ldz, double* g) noexcept {
-    Mat<Rows, Cols> Jd, WJd;
-    Vec<Rows> rd;
-    int nd = 0;
-    int unit[Rows], reach[Rows];
-    detail::rowStructure<Rows>(J.data(), Rows, Cols, unit, reach);
-    for (int i = 0; i < Rows; ++i) {
-      if (unit[i] >= 0) continue;
-      Jd.row(nd) = J.row(i);
-      WJd.row(nd) = w(i) * J.row(i);
-      rd(nd) = r(i);
-      ++nd;
-    }
-    detail::gemmTN(Cols, Cols, nd, Jd.data(), Rows, WJd.data(), Rows, Z, ldz, false);
-    for (int j = 0; j < Cols; ++j) g[j] = 0.0;
-    detail::gemvT(Cols, nd, WJd.data(), Rows, rd.data(), g);
-    for (int i = 0; i < Rows; ++i) {
-      if (unit[i] < 0) continue;
-      Z[unit[i] * (ldz + 1)] += w(i);
-      g[unit[i]] += w(i) * r(i);
-    }
   }
 
   // C (m x cols, ldc) = Tt B for Tt (m x kNdx, leading dimension kNv) and B (kNdx x cols, ldb),
