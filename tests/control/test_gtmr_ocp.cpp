@@ -1,8 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
 #include <random>
+#include <vector>
 
 #include "control/control_fixtures.hpp"
+#include "pnmpc/core/condensing.hpp"
 
 namespace pnmpc {
 namespace {
@@ -123,6 +129,73 @@ TEST(GtmrOcp, HexaThreePairsJacobiansMatchCentralDifferences) {
   const GtmrOcp<6, 3, 20> ocp(hexa, 0.05, 1, GtmrWeights{},
                               {test::frontCamera(), test::downCamera()}, {{0}, {1}, {1}});
   checkJacobians(ocp, 23);
+}
+
+// The condensed rows of the GTMR problems against the dense products of the stage blocks:
+// row i of node k is Cx_k G_kj over the inputs of node j < k (G_kj = A_k-1 .. A_j+1 B_j) and
+// Cu_k at node k, scaled by row_scale (dropped rows zero). The motor-limited quad's
+// gamma-dependent rate rows have one entry each (the condensing's scaled copies), its thrust
+// rows are unit rows (copies), the FoV rows dense: every kind of row the forward sweep takes
+// apart. A random trajectory near hover, with gaps.
+template <class Ocp>
+double condensedRowsWorst(const Ocp& ocp, unsigned seed) {
+  using Cond = Condensing<Ocp>;
+  constexpr int N = Ocp::kHorizon, nu = Ocp::kNu, ndx = Ocp::kNdx, nc = Ocp::kNc;
+  std::mt19937 rng(seed);
+  std::vector<typename Ocp::State> xs(N + 1);
+  std::vector<typename Ocp::Input> us(N);
+  std::vector<typename Ocp::Param> ps(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    typename Ocp::Input u;
+    randomPoint(rng, ocp, xs[k], u, ps[k]);
+    if (k < N) us[k] = u;
+  }
+  const Rk4<typename Ocp::Model> rk4(ocp.model(), ocp.dt(), ocp.substeps());
+  auto cond = std::make_unique<Cond>();
+  if (!std::isfinite(cond->linearize(ocp, rk4, xs, us, ps, 0.0)) || !cond->condense())
+    return std::numeric_limits<double>::infinity();
+  double worst = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    // G = [G_k0 .. G_k,k-1] (ndx x k nu), by the recursion G_k+1 = [A_k G_k, B_k].
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(ndx, 0);
+    for (int l = 0; l < k; ++l) {
+      const auto& AB = cond->node(l).AB;
+      Eigen::MatrixXd next(ndx, (l + 1) * nu);
+      next.leftCols(l * nu) = AB.leftCols(ndx) * G;
+      next.rightCols(nu) = AB.rightCols(nu);
+      G = next;
+    }
+    const int rows = k < N ? nc : Ocp::kNcN;
+    for (int i = 0; i < rows; ++i) {
+      const int g = k * nc + i;
+      Eigen::RowVectorXd want = Eigen::RowVectorXd::Zero(N * nu);
+      if (k < N) {
+        want.head(k * nu) = cond->node(k).Cx.row(i) * G;
+        want.segment(k * nu, nu) = cond->node(k).Cu.row(i);
+      } else {
+        want = cond->terminalCx().row(i) * G;
+      }
+      want *= cond->row_scale(g);
+      worst = std::max(worst, (cond->A.row(g) - want).cwiseAbs().maxCoeff());
+    }
+  }
+  return worst;
+}
+
+TEST(GtmrOcp, CondensedRowsEqualTheDenseProducts) {
+  const Gtmr<4> motor_quad(presets::quadrotorXMotorLimited());
+  const GtmrOcp<4, 1, 10, true> seed_like(motor_quad, 0.1, 1, GtmrWeights{}, {test::downCamera()},
+                                          {{0}});
+  const Gtmr<4> quad(presets::quadrotorX());
+  const GtmrOcp<4, 2, 20> two_pairs(quad, 0.05, 1, GtmrWeights{},
+                                    {test::frontCamera(), test::downCamera()}, {{0}, {1}});
+  double worst = 0.0;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    worst = std::max(worst, condensedRowsWorst(seed_like, seed));
+    worst = std::max(worst, condensedRowsWorst(two_pairs, seed));
+  }
+  EXPECT_LT(worst, 1e-12);
+  std::printf("condensed rows against the dense products: worst difference %.1e\n", worst);
 }
 
 TEST(GtmrOcp, FovRowsAreFeasibleExactlyWhenTheFeatureIsVisible) {

@@ -572,7 +572,8 @@ TEST(CoreCondensing, GaussNewtonProductEqualsTheDenseOne) {
 // detail::rowStructure (the condensing's unit-row and reach classification) against a scalar
 // reading of each row, on blocks of 5, 16 and 26 rows (a packet remainder, whole packets, both)
 // with unit rows (1 in one column), rows that are 1 in one column and nonzero elsewhere, -1 or
-// 1 + 1e-16 in one column, zero rows, zero tails and NaNs.
+// 1 + 1e-16 in one column (single-entry rows that are not unit rows), zero rows, zero tails and
+// NaNs.
 template <int Rows>
 int rowStructureMismatches(std::mt19937& rng) {
   std::uniform_int_distribution<int> kind(0, 6), col(0, 15);
@@ -607,8 +608,8 @@ int rowStructureMismatches(std::mt19937& rng) {
           break;
       }
     }
-    int unit[Rows], reach[Rows];
-    detail::rowStructure<Rows>(M.data(), Rows, 16, unit, reach);
+    int unit[Rows], reach[Rows], single[Rows];
+    detail::rowStructure<Rows>(M.data(), Rows, 16, unit, reach, single);
     for (int i = 0; i < Rows; ++i) {
       int nz = 0, last = -1, ones = 0;
       for (int j = 0; j < 16; ++j) {
@@ -619,7 +620,9 @@ int rowStructureMismatches(std::mt19937& rng) {
         ones += M(i, j) == 1.0 ? 1 : 0;
       }
       const int want_unit = nz == 1 && ones == 1 ? last : -1;
-      mismatches += unit[i] != want_unit || reach[i] != last + 1 ? 1 : 0;
+      const int want_single = nz == 1 ? last : -1;
+      mismatches +=
+          unit[i] != want_unit || reach[i] != last + 1 || single[i] != want_single ? 1 : 0;
     }
   }
   return mismatches;

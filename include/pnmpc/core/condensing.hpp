@@ -19,7 +19,8 @@
 // and the forward sweep on the transposes Tt_k = [G_k0 .. G_k,k-1]', Tt_k+1 = [Tt_k A_k'; B_k'],
 // with the free response e_k+1 = A_k e_k + d_k beside it: per node, Tt_k [A_k' M_k' Cx_k'] gives
 // Tt_k+1, the block column of H above the diagonal and the stage's rows of A (row-major), each in
-// its place. Unit rows of A_k and Cx_k (one entry 1) are copies and the other rows multiply only
+// its place. Rows of A_k and Cx_k with one entry (the unit rows, one entry 1, and the seed
+// configuration's gamma-dependent rate rows) are scaled copies and the other rows multiply only
 // the columns they reach (productByColumns). The vector h0 follows from the adjoint
 // mu_N = Q_N e_N + q_N, mu_k = Q_k e_k + q_k + A_k'mu_k+1, h0_k = r_k + S_k e_k + B_k'mu_k+1.
 // Hx0 (Hx0_k = M_k Phi_k0) and Cx0 (= -Cx_k Phi_k0) are not formed: the feedback phase
@@ -245,7 +246,7 @@ class Condensing {
       detail::gemvN(kNdx, kNdx, n.AB.data(), kNdx, n.e.data(), nodes_[k + 1].e.data());
       if (nc > 0) {
         at_ = n.AB.template leftCols<kNdx>().transpose();
-        detail::rowStructure<kNdx>(n.AB.data(), kNdx, kNdx, unit_, reach_);
+        detail::rowStructure<kNdx>(n.AB.data(), kNdx, kNdx, unit_, reach_, single_);
         productByColumns(nc, tt, at_.data(), kNdx, kNdx, ttn, kNv);
         // M_k' is the top right block of the symmetric K_k.
         detail::gemmNN(nc, kNu, kNdx, tt, kNv, n.K.data() + kNdx * kNz, kNz, H.data() + nc * kNv,
@@ -257,7 +258,7 @@ class Condensing {
         const int row = k * kNc;
         if (nc > 0) {
           cxt_.template leftCols<kNc>() = n.Cx.transpose();
-          detail::rowStructure<kNc>(n.Cx.data(), kNc, kNdx, unit_, reach_);
+          detail::rowStructure<kNc>(n.Cx.data(), kNc, kNdx, unit_, reach_, single_);
           productByColumns(nc, tt, cxt_.data(), kNdx, kNc, A.data() + long(row) * kNv, kNv);
         }
         A.block(row, nc, kNc, kNu) = n.Cu;
@@ -275,7 +276,7 @@ class Condensing {
     if constexpr (kNcN > 0) {
       const int row = kN * kNc;
       cxt_.template leftCols<kNcN>() = CxN_.transpose();
-      detail::rowStructure<kNcN>(CxN_.data(), kNcN, kNdx, unit_, reach_);
+      detail::rowStructure<kNcN>(CxN_.data(), kNcN, kNdx, unit_, reach_, single_);
       productByColumns(kNv, tt, cxt_.data(), kNdx, kNcN, A.data() + long(row) * kNv, kNv);
       Vec<kNcN> ce = cN_;
       detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, nodes_[kN].e.data(), ce.data());
@@ -390,22 +391,30 @@ class Condensing {
   }
 
   // C (m x cols, ldc) = Tt B for Tt (m x kNdx, leading dimension kNv) and B (kNdx x cols, ldb),
-  // with the structure of B's columns from detail::rowStructure (unit_, reach_: the rows of B'): a
-  // unit column e_c copies column c of Tt; each run of other columns is one GEMM over the leading
-  // rows of B its entries reach.
+  // with the structure of B's columns from detail::rowStructure (single_, reach_: the rows of B'):
+  // a column with one nonzero v, in row c, is v times column c of Tt (a copy for the unit
+  // columns: the GTMR's thrust rows and the thrust rows of A; a scaled copy for the seed
+  // configuration's gamma-dependent rate rows, one entry each); each run of other columns is one
+  // GEMM over the leading rows of B its entries reach. The values are those of the GEMM (up to
+  // the sign of a zero).
   void productByColumns(int m, const double* tt, const double* B, int ldb, int cols, double* C,
                         int ldc) const noexcept {
     int j = 0;
     while (j < cols) {
-      if (unit_[j] >= 0) {
-        const double* src = tt + long(unit_[j]) * kNv;
+      if (single_[j] >= 0) {
+        const double* src = tt + long(single_[j]) * kNv;
+        const double v = B[single_[j] + long(j) * ldb];
         double* dst = C + long(j) * ldc;
-        for (int i = 0; i < m; ++i) dst[i] = src[i];
+        if (v == 1.0) {
+          for (int i = 0; i < m; ++i) dst[i] = src[i];
+        } else {
+          for (int i = 0; i < m; ++i) dst[i] = v * src[i];
+        }
         ++j;
         continue;
       }
       int end = j, depth = 0;
-      for (; end < cols && unit_[end] < 0; ++end) depth = std::max(depth, reach_[end]);
+      for (; end < cols && single_[end] < 0; ++end) depth = std::max(depth, reach_[end]);
       detail::gemmNN(m, end - j, depth, tt, kNv, B + long(j) * ldb, ldb, C + long(j) * ldc, ldc,
                      false);
       j = end;
@@ -459,10 +468,10 @@ class Condensing {
  private:
   static constexpr int kNcMax = kNc > kNcN ? kNc : kNcN;
   static constexpr int kNs = kNdx > kNcMax ? kNdx : kNcMax;
-  MatrixX tt_[2];               ///< T' of the forward sweep (kNv x kNdx), ping-pong
-  Mat<kNdx, kNdx> at_;          ///< A_k' of the current node
-  Mat<kNdx, kNcMax> cxt_;       ///< Cx_k' (or CxN') of the current node
-  int unit_[kNs], reach_[kNs];  ///< detail::rowStructure of the current operand
+  MatrixX tt_[2];                             ///< T' of the forward sweep (kNv x kNdx), ping-pong
+  Mat<kNdx, kNdx> at_;                        ///< A_k' of the current node
+  Mat<kNdx, kNcMax> cxt_;                     ///< Cx_k' (or CxN') of the current node
+  int unit_[kNs], reach_[kNs], single_[kNs];  ///< detail::rowStructure of the current operand
   Mat<kNcN, kNdx> CxN_ = Mat<kNcN, kNdx>::Zero();
   Vec<kNcN> cN_ = Vec<kNcN>::Zero(), loN_ = Vec<kNcN>::Zero(), hiN_ = Vec<kNcN>::Zero();
   int dropped_ = 0;

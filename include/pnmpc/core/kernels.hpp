@@ -165,12 +165,15 @@ EIGEN_DONT_INLINE void gemmTN(int m, int n, int k, const double* A, int lda, con
 
 /// Structure of the `Rows` rows of a column-major block M (leading dimension ld, `cols`
 /// columns): unit[i] = c when row i is e_c' exactly (one entry 1, the others 0), else -1;
-/// reach[i] = 1 + the column of its last nonzero (NaN counts as nonzero), 0 for a zero row.
+/// reach[i] = 1 + the column of its last nonzero (NaN counts as nonzero), 0 for a zero row;
+/// single[i] (when given) = c when row i has one nonzero entry, in column c, whatever its value
+/// (a unit row is such a row), else -1.
 /// Column by column on packets of rows (counts and last column held as doubles, compares as
 /// masks): 67 ns for 16 x 16 against 295 for the scalar loop with integer counters, which GCC
 /// does not vectorise (Zen 2).
 template <int Rows>
-void rowStructure(const double* M, int ld, int cols, int* unit, int* reach) noexcept {
+void rowStructure(const double* M, int ld, int cols, int* unit, int* reach,
+                  int* single = nullptr) noexcept {
   using namespace Eigen::internal;
   using kernel::Packet;
   constexpr int kP = kernel::kP, kNp = Rows / kP, kR0 = kNp * kP, kPk = kNp > 0 ? kNp : 1;
@@ -220,6 +223,8 @@ void rowStructure(const double* M, int ld, int cols, int* unit, int* reach) noex
     unit[i] = n[i] == 1.0 && o[i] == 1.0 ? int(l[i]) : -1;
     reach[i] = int(l[i]) + 1;
   }
+  if (single != nullptr)
+    for (int i = 0; i < Rows; ++i) single[i] = n[i] == 1.0 ? int(l[i]) : -1;
 }
 
 namespace kernel {
