@@ -350,14 +350,15 @@ EIGEN_DONT_INLINE void gemvT(int m, int k, const double* A, int lda, const doubl
   }
 }
 
-/// Finiteness of many arrays at once: add() accumulates p * 0 over each (0 unless an entry is
-/// inf or NaN), finite() reduces once. Four packet accumulators updated by FMAs (Eigen's sum() of
-/// p * 0 multiplies and adds separately; with two, the chains of dependent FMAs bounded the
-/// pass, about a fifth of the seed configuration's linearisation outside its calls, perf on
-/// Zen 2). add() is inlined, so that the condensing's seven checks per node cost no calls: with
-/// one call per array they took 2.1 % of the quad's whole step (about 70 cycles per call for
-/// 16 x 20 blocks, Zen 2). A hand-written scalar sum (one serial chain) or ArrayXd::allFinite()
-/// (a scalar boolean reduction) are slower still.
+/// Finiteness of many arrays at once: add() ORs the bits of p - p over each (+0, all bits zero,
+/// for a finite entry; NaN for inf and NaN), finite() reduces once: some bit set (a NaN lane)
+/// means an entry was not finite. The chain through the accumulators is a bitwise OR (one cycle)
+/// instead of the FMA of p * 0 (five cycles on Zen 2: with four accumulators of FMAs this pass
+/// was still about a third of the seed configuration's linearisation outside its calls, perf,
+/// session 14). add() is inlined, so that the condensing's seven checks per node cost no calls:
+/// with one call per array they took 2.1 % of the quad's whole step (about 70 cycles per call
+/// for 16 x 20 blocks, Zen 2). A hand-written scalar sum (one serial chain) or
+/// ArrayXd::allFinite() (a scalar boolean reduction) are slower still.
 class FiniteSum {
  public:
   FiniteSum() noexcept {
@@ -366,20 +367,26 @@ class FiniteSum {
   void add(const double* p, int n) noexcept {
     using namespace Eigen::internal;
     using kernel::kP;
-    const kernel::Packet zero = pset1<kernel::Packet>(0.0);
     int i = 0;
     for (; i + 4 * kP <= n; i += 4 * kP) {
-      s_[0] = pmadd(ploadu<kernel::Packet>(p + i), zero, s_[0]);
-      s_[1] = pmadd(ploadu<kernel::Packet>(p + i + kP), zero, s_[1]);
-      s_[2] = pmadd(ploadu<kernel::Packet>(p + i + 2 * kP), zero, s_[2]);
-      s_[3] = pmadd(ploadu<kernel::Packet>(p + i + 3 * kP), zero, s_[3]);
+      const kernel::Packet a = ploadu<kernel::Packet>(p + i),
+                           b = ploadu<kernel::Packet>(p + i + kP);
+      const kernel::Packet c = ploadu<kernel::Packet>(p + i + 2 * kP);
+      const kernel::Packet d = ploadu<kernel::Packet>(p + i + 3 * kP);
+      s_[0] = por(s_[0], psub(a, a));
+      s_[1] = por(s_[1], psub(b, b));
+      s_[2] = por(s_[2], psub(c, c));
+      s_[3] = por(s_[3], psub(d, d));
     }
-    for (; i + kP <= n; i += kP) s_[0] = pmadd(ploadu<kernel::Packet>(p + i), zero, s_[0]);
+    for (; i + kP <= n; i += kP) {
+      const kernel::Packet a = ploadu<kernel::Packet>(p + i);
+      s_[0] = por(s_[0], psub(a, a));
+    }
     for (; i < n; ++i) tail_ += p[i] * 0.0;
   }
   bool finite() const noexcept {
     using namespace Eigen::internal;
-    return predux(padd(padd(s_[0], s_[1]), padd(s_[2], s_[3]))) + tail_ == 0.0;
+    return predux(por(por(s_[0], s_[1]), por(s_[2], s_[3]))) + tail_ == 0.0;
   }
 
  private:
