@@ -434,10 +434,10 @@ TEST(CoreCondensing, ARowWhoseNormOverflowsFailsTheStep) {
   EXPECT_EQ(rti.info().dropped_rows, 2);  // only the two rows of c_0, as without the override
 }
 
-// The register-blocked GEMMs of core/kernels.hpp against Eigen's product on every path: row
-// blocks of 3, 2 and 1 packets with scalar remainder rows, 1-3 remainder columns, k = 0, k above
-// the 64-column chunk of the transposed product, leading dimensions above the row count, and
-// both accumulate modes.
+// The register-blocked GEMMs of core/kernels.hpp (A B, A' B, A B') against Eigen's product on
+// every path: row blocks of 3, 2 and 1 packets with scalar remainder rows, 1-3 remainder
+// columns, k = 0, k above the 64-column chunk of the transposed product, leading dimensions above
+// the row count, and both accumulate modes.
 TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> dm(1, 45), dn(1, 21), dk(0, 140), pad(0, 3), coin(0, 1);
@@ -467,7 +467,16 @@ TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
     if (!accumulate) ref.topRows(m).setZero();
     ref.topRows(m) += At.topRows(k).transpose() * B.topRows(k);
     worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
-    cases += 2;
+    // C = [C +] A B' with B' of n x k stored in ldb >= n rows.
+    const Eigen::MatrixXd Bt = Eigen::MatrixXd::Random(n + pad(rng), std::max(k, 1));
+    C = C0;
+    detail::gemmNT(m, n, k, A.data(), int(A.rows()), Bt.data(), int(Bt.rows()), C.data(), ldc,
+                   accumulate);
+    ref = C0;
+    if (!accumulate) ref.topRows(m).setZero();
+    ref.topRows(m) += A.topLeftCorner(m, k) * Bt.topLeftCorner(n, k).transpose();
+    worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
+    cases += 3;
   }
   EXPECT_LT(worst, 1e-12) << "rows below m (padding) must be untouched, the rest as Eigen's";
   std::printf("GEMM kernels: %d cases, worst difference from Eigen %.1e\n", cases, worst);

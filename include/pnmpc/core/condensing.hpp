@@ -131,9 +131,7 @@ class Condensing {
         row_dropped(kNg),
         lb(kNv),
         ub(kNv),
-        tt_{MatrixX::Zero(kNv, kNdx), MatrixX::Zero(kNv, kNdx)},
-        at_(Mat<kNdx, kNdx>::Zero()),
-        cxt_(Mat<kNdx, kNcMax>::Zero()) {
+        tt_{MatrixX::Zero(kNv, kNdx), MatrixX::Zero(kNv, kNdx)} {
     H.setZero();
     h0.setZero();
     A.setZero();
@@ -245,9 +243,8 @@ class Condensing {
       nodes_[k + 1].e = n.d;
       detail::gemvN(kNdx, kNdx, n.AB.data(), kNdx, n.e.data(), nodes_[k + 1].e.data());
       if (nc > 0) {
-        at_ = n.AB.template leftCols<kNdx>().transpose();
         detail::rowStructure<kNdx>(n.AB.data(), kNdx, kNdx, unit_, reach_, single_);
-        productByColumns(nc, tt, at_.data(), kNdx, kNdx, ttn, kNv);
+        productByColumns(nc, tt, n.AB.data(), kNdx, kNdx, ttn, kNv);
         // M_k' is the top right block of the symmetric K_k.
         detail::gemmNN(nc, kNu, kNdx, tt, kNv, n.K.data() + kNdx * kNz, kNz, H.data() + nc * kNv,
                        kNv, false);
@@ -257,9 +254,8 @@ class Condensing {
       if constexpr (kNc > 0) {
         const int row = k * kNc;
         if (nc > 0) {
-          cxt_.template leftCols<kNc>() = n.Cx.transpose();
           detail::rowStructure<kNc>(n.Cx.data(), kNc, kNdx, unit_, reach_, single_);
-          productByColumns(nc, tt, cxt_.data(), kNdx, kNc, A.data() + long(row) * kNv, kNv);
+          productByColumns(nc, tt, n.Cx.data(), kNc, kNc, A.data() + long(row) * kNv, kNv);
         }
         A.block(row, nc, kNc, kNu) = n.Cu;
         Vec<kNc> ce = n.c;
@@ -275,9 +271,8 @@ class Condensing {
     }
     if constexpr (kNcN > 0) {
       const int row = kN * kNc;
-      cxt_.template leftCols<kNcN>() = CxN_.transpose();
       detail::rowStructure<kNcN>(CxN_.data(), kNcN, kNdx, unit_, reach_, single_);
-      productByColumns(kNv, tt, cxt_.data(), kNdx, kNcN, A.data() + long(row) * kNv, kNv);
+      productByColumns(kNv, tt, CxN_.data(), kNcN, kNcN, A.data() + long(row) * kNv, kNv);
       Vec<kNcN> ce = cN_;
       detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, nodes_[kN].e.data(), ce.data());
       for (int i = 0; i < kNcN; ++i) {
@@ -390,20 +385,20 @@ class Condensing {
     return g < kN * kNc ? (g / (kNc > 0 ? kNc : 1) + 1) * kNu : kNv;
   }
 
-  // C (m x cols, ldc) = Tt B for Tt (m x kNdx, leading dimension kNv) and B (kNdx x cols, ldb),
-  // with the structure of B's columns from detail::rowStructure (single_, reach_: the rows of B'):
-  // a column with one nonzero v, in row c, is v times column c of Tt (a copy for the unit
-  // columns: the GTMR's thrust rows and the thrust rows of A; a scaled copy for the seed
-  // configuration's gamma-dependent rate rows, one entry each); each run of other columns is one
-  // GEMM over the leading rows of B its entries reach. The values are those of the GEMM (up to
-  // the sign of a zero).
+  // C (m x cols, ldc) = Tt B' for Tt (m x kNdx, leading dimension kNv) and B (cols x kNdx, ldb:
+  // A_k or Cx_k as stored, so their transposes are never formed), with the structure of B's rows
+  // from detail::rowStructure (single_, reach_): a row with one nonzero v, in column c, gives v
+  // times column c of Tt (a copy for the unit rows: the GTMR's thrust rows and the thrust rows of
+  // A; a scaled copy for the seed configuration's gamma-dependent rate rows, one entry each);
+  // each run of other rows is one GEMM over the leading columns of B its entries reach. The
+  // values are those of the GEMM (up to the sign of a zero).
   void productByColumns(int m, const double* tt, const double* B, int ldb, int cols, double* C,
                         int ldc) const noexcept {
     int j = 0;
     while (j < cols) {
       if (single_[j] >= 0) {
         const double* src = tt + long(single_[j]) * kNv;
-        const double v = B[single_[j] + long(j) * ldb];
+        const double v = B[j + long(single_[j]) * ldb];
         double* dst = C + long(j) * ldc;
         if (v == 1.0) {
           for (int i = 0; i < m; ++i) dst[i] = src[i];
@@ -415,8 +410,7 @@ class Condensing {
       }
       int end = j, depth = 0;
       for (; end < cols && single_[end] < 0; ++end) depth = std::max(depth, reach_[end]);
-      detail::gemmNN(m, end - j, depth, tt, kNv, B + long(j) * ldb, ldb, C + long(j) * ldc, ldc,
-                     false);
+      detail::gemmNT(m, end - j, depth, tt, kNv, B + j, ldb, C + long(j) * ldc, ldc, false);
       j = end;
     }
   }
@@ -469,8 +463,6 @@ class Condensing {
   static constexpr int kNcMax = kNc > kNcN ? kNc : kNcN;
   static constexpr int kNs = kNdx > kNcMax ? kNdx : kNcMax;
   MatrixX tt_[2];                             ///< T' of the forward sweep (kNv x kNdx), ping-pong
-  Mat<kNdx, kNdx> at_;                        ///< A_k' of the current node
-  Mat<kNdx, kNcMax> cxt_;                     ///< Cx_k' (or CxN') of the current node
   int unit_[kNs], reach_[kNs], single_[kNs];  ///< detail::rowStructure of the current operand
   Mat<kNcN, kNdx> CxN_ = Mat<kNcN, kNdx>::Zero();
   Vec<kNcN> cN_ = Vec<kNcN>::Zero(), loN_ = Vec<kNcN>::Zero(), hiN_ = Vec<kNcN>::Zero();

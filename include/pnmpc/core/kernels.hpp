@@ -26,8 +26,9 @@ constexpr int kH = int(sizeof(HalfPacket) / sizeof(double));  ///< doubles per h
 
 // One register block of C (RP packets Pk of rows x NC columns) = [C +] A B over the k columns of
 // A: RP * NC accumulators, RP packet loads and NC broadcasts per column of A. Nothing is packed:
-// at the condensing's sizes both operands stay in L1.
-template <typename Pk, int RP, int NC>
+// at the condensing's sizes both operands stay in L1. B's entries are only broadcast, so B may
+// as well be read transposed (TransB: C = [C +] A B' for B of NC x k), without a copy.
+template <typename Pk, int RP, int NC, bool TransB = false>
 inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, double* C, int ldc,
                     bool accumulate) noexcept {
   using namespace Eigen::internal;
@@ -40,7 +41,7 @@ inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, d
     Pk a[RP];
     for (int r = 0; r < RP; ++r) a[r] = ploadu<Pk>(A + l * lda + r * kS);
     for (int j = 0; j < NC; ++j) {
-      const Pk b = pset1<Pk>(B[l + j * ldb]);
+      const Pk b = pset1<Pk>(TransB ? B[j + l * ldb] : B[l + j * ldb]);
       for (int r = 0; r < RP; ++r) c[r][j] = pmadd(a[r], b, c[r][j]);
     }
   }
@@ -49,23 +50,24 @@ inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, d
 }
 
 // RP packets Pk of rows of C, all n columns, four at a time.
-template <int RP, typename Pk = Packet>
+template <int RP, typename Pk = Packet, bool TransB = false>
 inline void rowBlockNN(int n, int k, const double* A, int lda, const double* B, int ldb, double* C,
                        int ldc, bool accumulate) noexcept {
+  const long jstep = TransB ? 1 : ldb;  // B's offset per column of C
   int j = 0;
   for (; j + 4 <= n; j += 4)
-    blockNN<Pk, RP, 4>(k, A, lda, B + j * ldb, ldb, C + j * ldc, ldc, accumulate);
-  const double* b = B + j * ldb;
+    blockNN<Pk, RP, 4, TransB>(k, A, lda, B + j * jstep, ldb, C + j * ldc, ldc, accumulate);
+  const double* b = B + j * jstep;
   double* c = C + j * ldc;
   switch (n - j) {
     case 3:
-      blockNN<Pk, RP, 3>(k, A, lda, b, ldb, c, ldc, accumulate);
+      blockNN<Pk, RP, 3, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
       break;
     case 2:
-      blockNN<Pk, RP, 2>(k, A, lda, b, ldb, c, ldc, accumulate);
+      blockNN<Pk, RP, 2, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
       break;
     case 1:
-      blockNN<Pk, RP, 1>(k, A, lda, b, ldb, c, ldc, accumulate);
+      blockNN<Pk, RP, 1, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
       break;
     default:
       break;
@@ -90,15 +92,16 @@ inline void rowBlockTN(int i, int n, int k, const double* A, int lda, const doub
 // The remaining rows [i, m) (fewer than a packet), scalar; A transposed (A' B) when Trans. Not
 // inlined: inlined with the constant sizes of one call site, GCC -O3 warns about iterations
 // that the row blocks exclude.
-template <bool Trans>
+template <bool Trans, bool TransB = false>
 EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int lda,
                                 const double* B, int ldb, double* C, int ldc,
                                 bool accumulate) noexcept {
-  const long si = Trans ? lda : 1, sl = Trans ? 1 : lda;  // strides of A along i and l
+  const long si = Trans ? lda : 1, sl = Trans ? 1 : lda;    // strides of A along i and l
+  const long bl = TransB ? ldb : 1, bj = TransB ? 1 : ldb;  // strides of B along l and j
   for (; i < m; ++i)
     for (int j = 0; j < n; ++j) {
       double s = accumulate ? C[i + j * ldc] : 0.0;
-      for (int l = 0; l < k; ++l) s += A[i * si + l * sl] * B[l + j * ldb];
+      for (int l = 0; l < k; ++l) s += A[i * si + l * sl] * B[l * bl + j * bj];
       C[i + j * ldc] = s;
     }
 }
@@ -111,27 +114,43 @@ EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int
 // Eigen's blocked GEMM with 16-32 rows and k = 16-26, whose packing and edge kernels dominate
 // there, and 1.08x with 42 rows (Zen 2, AVX2, -O3; docs/control.md "Speed").
 
+namespace kernel {
+// C = [C +] A B (TransB false) or A B' (true) by row blocks, as gemmNN / gemmNT describe.
+template <bool TransB>
+inline void gemmNB(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
+                   double* C, int ldc, bool accumulate) noexcept {
+  if (m <= 0 || n <= 0) return;
+  int i = 0;
+  for (; i + 3 * kP <= m; i += 3 * kP)
+    rowBlockNN<3, Packet, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
+  if (i + 2 * kP <= m) {
+    rowBlockNN<2, Packet, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
+    i += 2 * kP;
+  } else if (i + kP <= m) {
+    rowBlockNN<1, Packet, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
+    i += kP;
+  }
+  if (kH < kP && i + kH <= m) {  // AVX-512: four rows as one AVX packet
+    rowBlockNN<1, HalfPacket, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
+    i += kH;
+  }
+  if (i < m) tailRows<false, TransB>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+}
+}  // namespace kernel
+
 /// C (m x n, leading dimension ldc) = [C +] A B, A (m x k, lda), B (k x n, ldb).
 template <int = 0>
 EIGEN_DONT_INLINE void gemmNN(int m, int n, int k, const double* A, int lda, const double* B,
                               int ldb, double* C, int ldc, bool accumulate) noexcept {
-  using kernel::kP;
-  if (m <= 0 || n <= 0) return;
-  int i = 0;
-  for (; i + 3 * kP <= m; i += 3 * kP)
-    kernel::rowBlockNN<3>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
-  if (i + 2 * kP <= m) {
-    kernel::rowBlockNN<2>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
-    i += 2 * kP;
-  } else if (i + kP <= m) {
-    kernel::rowBlockNN<1>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
-    i += kP;
-  }
-  if (kernel::kH < kP && i + kernel::kH <= m) {  // AVX-512: four rows as one AVX packet
-    kernel::rowBlockNN<1, kernel::HalfPacket>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
-    i += kernel::kH;
-  }
-  if (i < m) kernel::tailRows<false>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  kernel::gemmNB<false>(m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+}
+
+/// C (m x n, ldc) = [C +] A B', A (m x k, lda), B (n x k, ldb): the condensing's products with
+/// the transposes of A_k and Cx_k, which it then need not form (B is only broadcast).
+template <int = 0>
+EIGEN_DONT_INLINE void gemmNT(int m, int n, int k, const double* A, int lda, const double* B,
+                              int ldb, double* C, int ldc, bool accumulate) noexcept {
+  kernel::gemmNB<true>(m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 
 /// C (m x n, ldc) = [C +] A' B, A (k x m, lda), B (k x n, ldb).
