@@ -52,30 +52,32 @@ namespace detail {
 /// Z (Cols x Cols, leading dimension ldz) = J'W J and g = J'W r for a diagonal W = diag(w).
 /// A unit row of J (a residual that is one coordinate: position, velocity, rate and input errors)
 /// adds w_i to one diagonal entry of Z and w_i r_i to one entry of g; the other rows are gathered
-/// and go through one GEMM (about half of the GTMR's rows are unit rows). A GEMM over only the
-/// columns those rows reach (16 of 20 for the GTMR: no such row reaches the inputs) was measured
-/// in session 14 and took as long: at 13 x 20 x 20 the row gathers and the kernel's transposed
-/// copies cost more than the FMAs (about 2,000 cycles per call either way, Zen 2).
+/// as the columns of Jt (their transposes, contiguous) and Z = Jt (W Jt)' is one GEMM with B
+/// transposed, which only broadcasts B (about half of the GTMR's rows are unit rows). Gathered
+/// as rows for a GEMM of Jd' (W Jd) they took two strided copies each and the kernel's own
+/// transposed copy of Jd: 2,000 instead of 1,760 cycles for the quad's 26 x 20 (Zen 2, session
+/// 14). A GEMM over only the columns those rows reach (16 of 20 for the GTMR: no such row reaches
+/// the inputs) was not faster: at these sizes the copies cost more than the FMAs.
 template <int Rows, int Cols>
 void gaussNewtonProduct(const Eigen::Matrix<double, Rows, Cols>& J,
                         const Eigen::Matrix<double, Rows, 1>& w,
                         const Eigen::Matrix<double, Rows, 1>& r, double* Z, int ldz,
                         double* g) noexcept {
-  Eigen::Matrix<double, Rows, Cols> Jd, WJd;
-  Eigen::Matrix<double, Rows, 1> rd;
+  Eigen::Matrix<double, Cols, Rows> Jt, WJt;
+  Eigen::Matrix<double, Rows, 1> wr;
   int nd = 0;
   int unit[Rows], reach[Rows];
   rowStructure<Rows>(J.data(), Rows, Cols, unit, reach);
   for (int i = 0; i < Rows; ++i) {
     if (unit[i] >= 0) continue;
-    Jd.row(nd) = J.row(i);
-    WJd.row(nd) = w(i) * J.row(i);
-    rd(nd) = r(i);
+    Jt.col(nd) = J.row(i).transpose();
+    WJt.col(nd) = w(i) * Jt.col(nd);
+    wr(nd) = w(i) * r(i);
     ++nd;
   }
-  gemmTN(Cols, Cols, nd, Jd.data(), Rows, WJd.data(), Rows, Z, ldz, false);
+  gemmNT(Cols, Cols, nd, Jt.data(), Cols, WJt.data(), Cols, Z, ldz, false);
   for (int j = 0; j < Cols; ++j) g[j] = 0.0;
-  gemvT(Cols, nd, WJd.data(), Rows, rd.data(), g);
+  gemvN(Cols, nd, Jt.data(), Cols, wr.data(), g);
   for (int i = 0; i < Rows; ++i) {
     if (unit[i] < 0) continue;
     Z[unit[i] * (ldz + 1)] += w(i);
