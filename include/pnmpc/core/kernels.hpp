@@ -108,7 +108,7 @@ EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int
 
 }  // namespace kernel
 
-// Both GEMMs are register-blocked on Eigen's packets (SSE, AVX, AVX-512, NEON alike), in blocks
+// The GEMMs are register-blocked on Eigen's packets (SSE, AVX, AVX-512, NEON alike), in blocks
 // of 3, 2 or 1 packets of rows by 4 columns, then one half packet where that is smaller (AVX-512),
 // with the remaining rows scalar. At the condensing's sizes they ran 1.3-1.4x faster than
 // Eigen's blocked GEMM with 16-32 rows and k = 16-26, whose packing and edge kernels dominate
