@@ -21,6 +21,7 @@ inline std::atomic<int>& eigenAssertFailures() {
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -559,8 +560,10 @@ double gaussNewtonWorst(std::mt19937& rng, int* nan_missed) {
     }
     const Eigen::Matrix<double, Cols, Cols> Zref = J.transpose() * w.asDiagonal() * J;
     const Eigen::Matrix<double, Cols, 1> gref = J.transpose() * w.asDiagonal() * r;
-    worst = std::max(worst, (Zs.topLeftCorner(Cols, Cols) - Zref).cwiseAbs().maxCoeff());
-    worst = std::max(worst, (g - gref).cwiseAbs().maxCoeff());
+    // Relative to the largest entry (Z's reach about 800 here).
+    const double scale = std::max({1.0, Zref.cwiseAbs().maxCoeff(), gref.cwiseAbs().maxCoeff()});
+    worst = std::max(worst, (Zs.topLeftCorner(Cols, Cols) - Zref).cwiseAbs().maxCoeff() / scale);
+    worst = std::max(worst, (g - gref).cwiseAbs().maxCoeff() / scale);
     // Outside the block: untouched.
     if ((Zs.bottomRows(23 - Cols).array() != 7.0).any() || (Zs.rightCols(2).array() != 7.0).any())
       worst = std::numeric_limits<double>::infinity();
@@ -575,7 +578,7 @@ TEST(CoreCondensing, GaussNewtonProductEqualsTheDenseOne) {
                                 gaussNewtonWorst<22, 16>(rng, &nan_missed));
   EXPECT_LT(worst, 1e-12);
   EXPECT_EQ(nan_missed, 0) << "a NaN in J must make Z non-finite";
-  std::printf("J'WJ: 800 blocks, worst difference from the dense product %.1e\n", worst);
+  std::printf("J'WJ: 800 blocks, worst relative difference from the dense product %.1e\n", worst);
 }
 
 // detail::rowStructure (the condensing's unit-row and reach classification) against a scalar

@@ -232,10 +232,11 @@ class Condensing {
     // Forward, on the transposes: Tt_k = [G_k0 .. G_k,k-1]' (k nu rows, kNdx columns) and the
     // free response e_k. Per node, Tt_k times [A'; M'; Cx']_k gives Tt_k+1 (before B_k' is
     // appended), the block column of H above its diagonal, and the stage's rows of A in A's
-    // row-major storage, each written in place. Rows of A and Cx that are unit vectors (the
-    // GTMR's thrust rows) are column copies; the other rows go through GEMMs over the leading
-    // columns they reach (the FoV rows: position and attitude, 6 of 16). The dx0 terms (Phi_k0)
-    // are not formed: embed() propagates dx0 itself.
+    // row-major storage, each written in place; A_k and Cx_k are read as stored (gemmNT), their
+    // transposes never formed. Rows of A and Cx with one entry (the GTMR's thrust rows, the
+    // seed's rate rows) are scaled column copies; the other rows go through GEMMs over the
+    // leading columns they reach (the FoV rows: position and attitude, 6 of 16). The dx0 terms
+    // (Phi_k0) are not formed: embed() propagates dx0 itself.
     double* tt = tt_[0].data();
     double* ttn = tt_[1].data();
     nodes_[0].e.setZero();
