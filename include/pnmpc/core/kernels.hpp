@@ -11,6 +11,8 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <type_traits>
+#include <utility>
 
 namespace pnmpc::detail {
 
@@ -28,25 +30,39 @@ constexpr int kH = int(sizeof(HalfPacket) / sizeof(double));  ///< doubles per h
 // A: RP * NC accumulators, RP packet loads and NC broadcasts per column of A. Nothing is packed:
 // at the condensing's sizes both operands stay in L1. B's entries are only broadcast, so B may
 // as well be read transposed (TransB: C = [C +] A B' for B of NC x k), without a copy.
+// f(std::integral_constant<int, I>) for I = 0 .. N-1, unrolled in the source.
+template <class F, int... I>
+EIGEN_STRONG_INLINE void unrollImpl(F&& f, std::integer_sequence<int, I...>) noexcept {
+  (f(std::integral_constant<int, I>{}), ...);
+}
+template <int N, class F>
+EIGEN_STRONG_INLINE void unroll(F&& f) noexcept {
+  unrollImpl(f, std::make_integer_sequence<int, N>{});
+}
+
 template <typename Pk, int RP, int NC, bool TransB = false>
 inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, double* C, int ldc,
                     bool accumulate) noexcept {
   using namespace Eigen::internal;
   constexpr int kS = int(sizeof(Pk) / sizeof(double));
+  // Every access to the accumulators has a constant index (the loops over them are unrolled in
+  // the source), so that GCC keeps them in registers: with loops, it kept them in a stack array
+  // (zeroed by a memset call) and moved them to and from registers around the k loop, about 50
+  // cycles per block on blocks of 16 columns.
   Pk c[RP][NC];
-  for (int j = 0; j < NC; ++j)
-    for (int r = 0; r < RP; ++r)
-      c[r][j] = accumulate ? ploadu<Pk>(C + j * ldc + r * kS) : pset1<Pk>(0.0);
+  unroll<NC>([&](auto j) {
+    unroll<RP>(
+        [&](auto r) { c[r][j] = accumulate ? ploadu<Pk>(C + j * ldc + r * kS) : pset1<Pk>(0.0); });
+  });
   for (int l = 0; l < k; ++l) {
     Pk a[RP];
-    for (int r = 0; r < RP; ++r) a[r] = ploadu<Pk>(A + l * lda + r * kS);
-    for (int j = 0; j < NC; ++j) {
+    unroll<RP>([&](auto r) { a[r] = ploadu<Pk>(A + l * lda + r * kS); });
+    unroll<NC>([&](auto j) {
       const Pk b = pset1<Pk>(TransB ? B[j + l * ldb] : B[l + j * ldb]);
-      for (int r = 0; r < RP; ++r) c[r][j] = pmadd(a[r], b, c[r][j]);
-    }
+      unroll<RP>([&](auto r) { c[r][j] = pmadd(a[r], b, c[r][j]); });
+    });
   }
-  for (int j = 0; j < NC; ++j)
-    for (int r = 0; r < RP; ++r) pstoreu(C + j * ldc + r * kS, c[r][j]);
+  unroll<NC>([&](auto j) { unroll<RP>([&](auto r) { pstoreu(C + j * ldc + r * kS, c[r][j]); }); });
 }
 
 // RP packets Pk of rows of C, all n columns, four at a time.
