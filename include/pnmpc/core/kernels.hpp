@@ -65,17 +65,34 @@ inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, d
   unroll<NC>([&](auto j) { unroll<RP>([&](auto r) { pstoreu(C + j * ldc + r * kS, c[r][j]); }); });
 }
 
-// RP packets Pk of rows of C, all n columns, four at a time.
+// Register blocking. With 16 vector registers (SSE, AVX2) a block is 2 packets of rows by 6
+// columns: its 12 accumulators, the 2 packets of A and one broadcast of B stay in registers. The
+// 3 x 4 blocks used before needed all 16, and GCC then read A from memory at every FMA (16 loads
+// per 12 FMAs): on the condensing's shapes they took 1.3-1.8x as long (Zen 2, session 15).
+// AVX-512 (32 registers) keeps blocks of 3 packets by 4 columns.
+constexpr int kRowPackets = kP <= 4 ? 2 : 3;
+constexpr int kBlockCols = kP <= 4 ? 6 : 4;
+
+// RP packets Pk of rows of C, all n columns, kBlockCols at a time.
 template <int RP, typename Pk = Packet, bool TransB = false>
 inline void rowBlockNN(int n, int k, const double* A, int lda, const double* B, int ldb, double* C,
                        int ldc, bool accumulate) noexcept {
   const long jstep = TransB ? 1 : ldb;  // B's offset per column of C
   int j = 0;
-  for (; j + 4 <= n; j += 4)
-    blockNN<Pk, RP, 4, TransB>(k, A, lda, B + j * jstep, ldb, C + j * ldc, ldc, accumulate);
+  for (; j + kBlockCols <= n; j += kBlockCols)
+    blockNN<Pk, RP, kBlockCols, TransB>(k, A, lda, B + j * jstep, ldb, C + j * ldc, ldc,
+                                        accumulate);
   const double* b = B + j * jstep;
   double* c = C + j * ldc;
   switch (n - j) {
+    case 5:
+      if constexpr (kBlockCols > 5)
+        blockNN<Pk, RP, 5, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
+      break;
+    case 4:
+      if constexpr (kBlockCols > 4)
+        blockNN<Pk, RP, 4, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
+      break;
     case 3:
       blockNN<Pk, RP, 3, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
       break;
@@ -125,10 +142,11 @@ EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int
 }  // namespace kernel
 
 // The GEMMs are register-blocked on Eigen's packets (SSE, AVX, AVX-512, NEON alike), in blocks
-// of 3, 2 or 1 packets of rows by 4 columns, then one half packet where that is smaller (AVX-512),
-// with the remaining rows scalar. At the condensing's sizes they ran 1.3-1.4x faster than
-// Eigen's blocked GEMM with 16-32 rows and k = 16-26, whose packing and edge kernels dominate
-// there, and 1.08x with 42 rows (Zen 2, AVX2, -O3; docs/control.md "Speed").
+// of kRowPackets (2, AVX-512: 3) or fewer packets of rows by kBlockCols (6, AVX-512: 4) or fewer
+// columns, then one half packet where that is smaller (AVX-512), with the remaining rows scalar. At
+// the condensing's sizes they ran 1.3-1.4x faster than Eigen's blocked GEMM with 16-32 rows and k =
+// 16-26, whose packing and edge kernels dominate there, and 1.08x with 42 rows (Zen 2, AVX2, -O3;
+// docs/control.md "Speed").
 
 namespace kernel {
 // C = [C +] A B (TransB false) or A B' (true) by row blocks, as gemmNN / gemmNT describe.
@@ -137,9 +155,9 @@ inline void gemmNB(int m, int n, int k, const double* A, int lda, const double* 
                    double* C, int ldc, bool accumulate) noexcept {
   if (m <= 0 || n <= 0) return;
   int i = 0;
-  for (; i + 3 * kP <= m; i += 3 * kP)
-    rowBlockNN<3, Packet, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
-  if (i + 2 * kP <= m) {
+  for (; i + kRowPackets * kP <= m; i += kRowPackets * kP)
+    rowBlockNN<kRowPackets, Packet, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
+  if (kRowPackets > 2 && i + 2 * kP <= m) {
     rowBlockNN<2, Packet, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
     i += 2 * kP;
   } else if (i + kP <= m) {
@@ -181,10 +199,11 @@ EIGEN_DONT_INLINE void gemmTN(int m, int n, int k, const double* A, int lda, con
         for (int i = 0; i < m; ++i) C[i + j * ldc] = 0.0;
     return;
   }
+  constexpr int kRp = kernel::kRowPackets;
   int i = 0;
-  for (; i + 3 * kP <= m; i += 3 * kP)
-    kernel::rowBlockTN<3>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
-  if (i + 2 * kP <= m) {
+  for (; i + kRp * kP <= m; i += kRp * kP)
+    kernel::rowBlockTN<kRp>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  if (kRp > 2 && i + 2 * kP <= m) {
     kernel::rowBlockTN<2>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
     i += 2 * kP;
   } else if (i + kP <= m) {
