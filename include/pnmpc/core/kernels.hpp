@@ -68,7 +68,7 @@ inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, d
 // Register blocking. With 16 vector registers (SSE, AVX2) a block is 2 packets of rows by 6
 // columns: its 12 accumulators, the 2 packets of A and one broadcast of B stay in registers. The
 // 3 x 4 blocks used before needed all 16, and GCC then read A from memory at every FMA (16 loads
-// per 12 FMAs): on the condensing's shapes they took 1.3-1.8x as long (Zen 2, session 15).
+// per 12 FMAs): on the condensing's shapes they took 1.4-2.1x as long (Zen 2, session 15).
 // AVX-512 (32 registers) keeps blocks of 3 packets by 4 columns.
 constexpr int kRowPackets = kP <= 4 ? 2 : 3;
 constexpr int kBlockCols = kP <= 4 ? 6 : 4;
