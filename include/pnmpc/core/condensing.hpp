@@ -246,7 +246,7 @@ class Condensing {
       nodes_[k + 1].e = n.d;
       detail::gemvN(kNdx, kNdx, n.AB.data(), kNdx, n.e.data(), nodes_[k + 1].e.data());
       if (nc > 0) {
-        detail::rowStructure<kNdx>(n.AB.data(), kNdx, kNdx, unit_, reach_, single_);
+        detail::rowStructure<kNdx>(n.AB.data(), kNdx, kNdx, nullptr, reach_, single_);
         productByColumns(nc, tt, n.AB.data(), kNdx, kNdx, ttn, kNv);
         // M_k' is the top right block of the symmetric K_k.
         detail::gemmNN(nc, kNu, kNdx, tt, kNv, n.K.data() + kNdx * kNz, kNz, H.data() + nc * kNv,
@@ -257,7 +257,7 @@ class Condensing {
       if constexpr (kNc > 0) {
         const int row = k * kNc;
         if (nc > 0) {
-          detail::rowStructure<kNc>(n.Cx.data(), kNc, kNdx, unit_, reach_, single_);
+          detail::rowStructure<kNc>(n.Cx.data(), kNc, kNdx, nullptr, reach_, single_);
           productByColumns(nc, tt, n.Cx.data(), kNc, kNc, A.data() + long(row) * kNv, kNv);
         }
         A.block(row, nc, kNc, kNu) = n.Cu;
@@ -274,7 +274,7 @@ class Condensing {
     }
     if constexpr (kNcN > 0) {
       const int row = kN * kNc;
-      detail::rowStructure<kNcN>(CxN_.data(), kNcN, kNdx, unit_, reach_, single_);
+      detail::rowStructure<kNcN>(CxN_.data(), kNcN, kNdx, nullptr, reach_, single_);
       productByColumns(kNv, tt, CxN_.data(), kNcN, kNcN, A.data() + long(row) * kNv, kNv);
       Vec<kNcN> ce = cN_;
       detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, nodes_[kN].e.data(), ce.data());
@@ -465,8 +465,8 @@ class Condensing {
  private:
   static constexpr int kNcMax = kNc > kNcN ? kNc : kNcN;
   static constexpr int kNs = kNdx > kNcMax ? kNdx : kNcMax;
-  MatrixX tt_[2];                             ///< T' of the forward sweep (kNv x kNdx), ping-pong
-  int unit_[kNs], reach_[kNs], single_[kNs];  ///< detail::rowStructure of the current operand
+  MatrixX tt_[2];                 ///< T' of the forward sweep (kNv x kNdx), ping-pong
+  int reach_[kNs], single_[kNs];  ///< detail::rowStructure of the current operand
   Mat<kNcN, kNdx> CxN_ = Mat<kNcN, kNdx>::Zero();
   Vec<kNcN> cN_ = Vec<kNcN>::Zero(), loN_ = Vec<kNcN>::Zero(), hiN_ = Vec<kNcN>::Zero();
   int dropped_ = 0;

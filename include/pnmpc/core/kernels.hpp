@@ -26,10 +26,6 @@ using HalfPacket = Eigen::internal::packet_traits<double>::half;
 constexpr int kP = int(sizeof(Packet) / sizeof(double));      ///< doubles per packet
 constexpr int kH = int(sizeof(HalfPacket) / sizeof(double));  ///< doubles per half packet
 
-// One register block of C (RP packets Pk of rows x NC columns) = [C +] A B over the k columns of
-// A: RP * NC accumulators, RP packet loads and NC broadcasts per column of A. Nothing is packed:
-// at the condensing's sizes both operands stay in L1. B's entries are only broadcast, so B may
-// as well be read transposed (TransB: C = [C +] A B' for B of NC x k), without a copy.
 // f(std::integral_constant<int, I>) for I = 0 .. N-1, unrolled in the source.
 template <class F, int... I>
 EIGEN_STRONG_INLINE void unrollImpl(F&& f, std::integer_sequence<int, I...>) noexcept {
@@ -40,6 +36,10 @@ EIGEN_STRONG_INLINE void unroll(F&& f) noexcept {
   unrollImpl(f, std::make_integer_sequence<int, N>{});
 }
 
+// One register block of C (RP packets Pk of rows x NC columns) = [C +] A B over the k columns of
+// A: RP * NC accumulators, RP packet loads and NC broadcasts per column of A. Nothing is packed:
+// at the condensing's sizes both operands stay in L1. B's entries are only broadcast, so B may
+// as well be read transposed (TransB: C = [C +] A B' for B of NC x k), without a copy.
 template <typename Pk, int RP, int NC, bool TransB = false>
 inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, double* C, int ldc,
                     bool accumulate) noexcept {
@@ -149,25 +149,38 @@ EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int
 // docs/control.md "Speed").
 
 namespace kernel {
+// The row blocks of m rows, in the order the GEMMs take them: block(rp, pk, i) for rows [i, i +
+// rp packets pk) (rp a std::integral_constant): kRowPackets packets at a time, then one block of
+// 2 (AVX-512) or 1 packet and one half packet (AVX-512: four rows as one AVX packet) where they
+// fit. Returns the first of the remaining rows (fewer than a half packet), left to tailRows.
+template <class Block>
+inline int rowBlocks(int m, Block&& block) noexcept {
+  int i = 0;
+  for (; i + kRowPackets * kP <= m; i += kRowPackets * kP)
+    block(std::integral_constant<int, kRowPackets>{}, Packet{}, i);
+  if (kRowPackets > 2 && i + 2 * kP <= m) {
+    block(std::integral_constant<int, 2>{}, Packet{}, i);
+    i += 2 * kP;
+  } else if (i + kP <= m) {
+    block(std::integral_constant<int, 1>{}, Packet{}, i);
+    i += kP;
+  }
+  if (kH < kP && i + kH <= m) {
+    block(std::integral_constant<int, 1>{}, HalfPacket{}, i);
+    i += kH;
+  }
+  return i;
+}
+
 // C = [C +] A B (TransB false) or A B' (true) by row blocks, as gemmNN / gemmNT describe.
 template <bool TransB>
 inline void gemmNB(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
                    double* C, int ldc, bool accumulate) noexcept {
   if (m <= 0 || n <= 0) return;
-  int i = 0;
-  for (; i + kRowPackets * kP <= m; i += kRowPackets * kP)
-    rowBlockNN<kRowPackets, Packet, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
-  if (kRowPackets > 2 && i + 2 * kP <= m) {
-    rowBlockNN<2, Packet, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
-    i += 2 * kP;
-  } else if (i + kP <= m) {
-    rowBlockNN<1, Packet, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
-    i += kP;
-  }
-  if (kH < kP && i + kH <= m) {  // AVX-512: four rows as one AVX packet
-    rowBlockNN<1, HalfPacket, TransB>(n, k, A + i, lda, B, ldb, C + i, ldc, accumulate);
-    i += kH;
-  }
+  const int i = rowBlocks(m, [&](auto rp, auto pk, int i0) {
+    rowBlockNN<decltype(rp)::value, decltype(pk), TransB>(n, k, A + i0, lda, B, ldb, C + i0, ldc,
+                                                          accumulate);
+  });
   if (i < m) tailRows<false, TransB>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 }  // namespace kernel
@@ -199,26 +212,16 @@ EIGEN_DONT_INLINE void gemmTN(int m, int n, int k, const double* A, int lda, con
         for (int i = 0; i < m; ++i) C[i + j * ldc] = 0.0;
     return;
   }
-  constexpr int kRp = kernel::kRowPackets;
-  int i = 0;
-  for (; i + kRp * kP <= m; i += kRp * kP)
-    kernel::rowBlockTN<kRp>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
-  if (kRp > 2 && i + 2 * kP <= m) {
-    kernel::rowBlockTN<2>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
-    i += 2 * kP;
-  } else if (i + kP <= m) {
-    kernel::rowBlockTN<1>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
-    i += kP;
-  }
-  if (kernel::kH < kP && i + kernel::kH <= m) {
-    kernel::rowBlockTN<1, kernel::HalfPacket>(i, n, k, A, lda, B, ldb, C, ldc, accumulate);
-    i += kernel::kH;
-  }
+  const int i = kernel::rowBlocks(m, [&](auto rp, auto pk, int i0) {
+    kernel::rowBlockTN<decltype(rp)::value, decltype(pk)>(i0, n, k, A, lda, B, ldb, C, ldc,
+                                                          accumulate);
+  });
   if (i < m) kernel::tailRows<true>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 
 /// Structure of the `Rows` rows of a column-major block M (leading dimension ld, `cols`
-/// columns): unit[i] = c when row i is e_c' exactly (one entry 1, the others 0), else -1;
+/// columns): unit[i] (when given) = c when row i is e_c' exactly (one entry 1, the others 0),
+/// else -1;
 /// reach[i] = 1 + the column of its last nonzero (NaN counts as nonzero), 0 for a zero row;
 /// single[i] (when given) = c when row i has one nonzero entry, in column c, whatever its value
 /// (a unit row is such a row), else -1.
@@ -273,10 +276,9 @@ void rowStructure(const double* M, int ld, int cols, int* unit, int* reach,
     o[i] = ones_t[i - kR0];
     l[i] = last_t[i - kR0];
   }
-  for (int i = 0; i < Rows; ++i) {
-    unit[i] = n[i] == 1.0 && o[i] == 1.0 ? int(l[i]) : -1;
-    reach[i] = int(l[i]) + 1;
-  }
+  for (int i = 0; i < Rows; ++i) reach[i] = int(l[i]) + 1;
+  if (unit != nullptr)
+    for (int i = 0; i < Rows; ++i) unit[i] = n[i] == 1.0 && o[i] == 1.0 ? int(l[i]) : -1;
   if (single != nullptr)
     for (int i = 0; i < Rows; ++i) single[i] = n[i] == 1.0 ? int(l[i]) : -1;
 }
