@@ -435,11 +435,10 @@ TEST(CoreCondensing, ARowWhoseNormOverflowsFailsTheStep) {
   EXPECT_EQ(rti.info().dropped_rows, 2);  // only the two rows of c_0, as without the override
 }
 
-// The register-blocked GEMMs of core/kernels.hpp (A B, A' B, A B') against Eigen's product on
-// every path: row blocks of 2 and 1 packets (AVX-512: 3, 2, 1 and a half packet) with scalar
-// remainder rows, column blocks of 6 (AVX-512: 4) with 1-5 remainder columns, k = 0, k above the
-// 64-column chunk of the transposed product, leading dimensions above the row count, and both
-// accumulate modes.
+// The register-blocked GEMMs of core/kernels.hpp (A B, A B') against Eigen's product on every
+// path: row blocks of 2 and 1 packets (AVX-512: 3, 2, 1 and a half packet) with scalar remainder
+// rows, column blocks of 6 (AVX-512: 4) with 1-5 remainder columns, k = 0 and k up to 140,
+// leading dimensions above the row count, and both accumulate modes.
 TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> dm(1, 45), dn(1, 21), dk(0, 140), pad(0, 3), coin(0, 1);
@@ -460,15 +459,6 @@ TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
     if (!accumulate) ref.topRows(m).setZero();
     ref.topRows(m) += A.topLeftCorner(m, k) * B.topRows(k);
     worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
-    // C = [C +] A' B with A of k x m stored in lda >= k rows.
-    const Eigen::MatrixXd At = Eigen::MatrixXd::Random(k + pad(rng) + 1, m);
-    C = C0;
-    detail::gemmTN(m, n, k, At.data(), int(At.rows()), B.data(), int(B.rows()), C.data(), ldc,
-                   accumulate);
-    ref = C0;
-    if (!accumulate) ref.topRows(m).setZero();
-    ref.topRows(m) += At.topRows(k).transpose() * B.topRows(k);
-    worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
     // C = [C +] A B' with B' of n x k stored in ldb >= n rows.
     const Eigen::MatrixXd Bt = Eigen::MatrixXd::Random(n + pad(rng), std::max(k, 1));
     C = C0;
@@ -478,7 +468,7 @@ TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
     if (!accumulate) ref.topRows(m).setZero();
     ref.topRows(m) += A.topLeftCorner(m, k) * Bt.topLeftCorner(n, k).transpose();
     worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
-    cases += 3;
+    cases += 2;
   }
   EXPECT_LT(worst, 1e-12) << "rows below m (padding) must be untouched, the rest as Eigen's";
   std::printf("GEMM kernels: %d cases, worst difference from Eigen %.1e\n", cases, worst);
@@ -582,17 +572,18 @@ TEST(CoreCondensing, GaussNewtonProductEqualsTheDenseOne) {
   std::printf("J'WJ: 800 blocks, worst relative difference from the dense product %.1e\n", worst);
 }
 
-// detail::rowStructure (the condensing's unit-row and reach classification) against a scalar
-// reading of each row, on blocks of 5, 16 and 26 rows (a packet remainder, whole packets, both)
+// detail::rowStructure (the condensing's unit-row and reach classification; rowStructureT, the
+// same on rows stored as the columns of the transpose) against a scalar reading of each row, on
+// blocks of 5, 16 and 26 rows and 5, 16 and 18 columns (packet remainders, whole packets, both)
 // with unit rows (1 in one column), rows that are 1 in one column and nonzero elsewhere, -1 or
 // 1 + 1e-16 in one column (single-entry rows that are not unit rows), zero rows, zero tails and
 // NaNs.
-template <int Rows>
+template <int Rows, int Cols, bool Transposed>
 int rowStructureMismatches(std::mt19937& rng) {
-  std::uniform_int_distribution<int> kind(0, 6), col(0, 15);
+  std::uniform_int_distribution<int> kind(0, 6), col(0, Cols - 1);
   int mismatches = 0;
   for (int t = 0; t < 300; ++t) {
-    Eigen::Matrix<double, Rows, 16> M = Eigen::Matrix<double, Rows, 16>::Random();
+    Eigen::Matrix<double, Rows, Cols> M = Eigen::Matrix<double, Rows, Cols>::Random();
     for (int i = 0; i < Rows; ++i) {
       const int c = col(rng);
       switch (kind(rng)) {
@@ -604,7 +595,7 @@ int rowStructureMismatches(std::mt19937& rng) {
           M.row(i).setZero();
           break;
         case 2:
-          M.row(i).tail(15 - c).setZero();
+          M.row(i).tail(Cols - 1 - c).setZero();
           break;
         case 3:
           M.row(i).setZero();
@@ -614,7 +605,7 @@ int rowStructureMismatches(std::mt19937& rng) {
           M(i, c) = std::numeric_limits<double>::quiet_NaN();
           break;
         case 5:
-          M.row(i).tail(15 - c).setZero();
+          M.row(i).tail(Cols - 1 - c).setZero();
           M(i, c) = 1.0;
           break;
         default:
@@ -622,10 +613,15 @@ int rowStructureMismatches(std::mt19937& rng) {
       }
     }
     int unit[Rows], reach[Rows], single[Rows];
-    detail::rowStructure<Rows>(M.data(), Rows, 16, unit, reach, single);
+    if (Transposed) {
+      const Eigen::Matrix<double, Cols, Rows> Mt = M.transpose();
+      detail::rowStructureT<Rows>(Mt.data(), Cols, Cols, unit, reach, single);
+    } else {
+      detail::rowStructure<Rows>(M.data(), Rows, Cols, unit, reach, single);
+    }
     for (int i = 0; i < Rows; ++i) {
       int nz = 0, last = -1, ones = 0;
-      for (int j = 0; j < 16; ++j) {
+      for (int j = 0; j < Cols; ++j) {
         if (M(i, j) != 0.0 || std::isnan(M(i, j))) {
           ++nz;
           last = j;
@@ -643,9 +639,20 @@ int rowStructureMismatches(std::mt19937& rng) {
 
 TEST(CoreKernels, RowStructureFindsUnitRowsAndReach) {
   std::mt19937 rng(12);
-  EXPECT_EQ(rowStructureMismatches<5>(rng), 0);
-  EXPECT_EQ(rowStructureMismatches<16>(rng), 0);
-  EXPECT_EQ(rowStructureMismatches<26>(rng), 0);
+  EXPECT_EQ((rowStructureMismatches<5, 16, false>(rng)), 0);
+  EXPECT_EQ((rowStructureMismatches<16, 16, false>(rng)), 0);
+  EXPECT_EQ((rowStructureMismatches<26, 16, false>(rng)), 0);
+  EXPECT_EQ((rowStructureMismatches<26, 5, false>(rng)), 0);
+  EXPECT_EQ((rowStructureMismatches<16, 18, false>(rng)), 0);
+}
+
+TEST(CoreKernels, TransposedRowStructureFindsUnitRowsAndReach) {
+  std::mt19937 rng(13);
+  EXPECT_EQ((rowStructureMismatches<5, 16, true>(rng)), 0);
+  EXPECT_EQ((rowStructureMismatches<16, 16, true>(rng)), 0);
+  EXPECT_EQ((rowStructureMismatches<16, 18, true>(rng)), 0);
+  EXPECT_EQ((rowStructureMismatches<26, 5, true>(rng)), 0);
+  EXPECT_EQ((rowStructureMismatches<12, 3, true>(rng)), 0);
 }
 
 // detail::allFinite on every length up to 70 (packet loops and scalar tail) with one inf, -inf or

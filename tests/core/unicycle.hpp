@@ -49,8 +49,9 @@ struct Unicycle {
     E(3, 2) = x(2);
     E(4, 3) = 1.0;
   }
+  template <int Options>
   void projectToTangent(const State& x, const Sensitivity& S,
-                        Eigen::Matrix<double, kNdx, kNdx + kNu>& AB) const noexcept {
+                        Eigen::Matrix<double, kNdx, kNdx + kNu, Options>& AB) const noexcept {
     const double n2 = x(2) * x(2) + x(3) * x(3);
     AB.row(0) = S.row(0);
     AB.row(1) = S.row(1);

@@ -109,11 +109,15 @@ class Condensing {
 
   static constexpr int kNz = kNdx + kNu;  ///< (dx, du) of one node
 
-  /// Per-node linearisation (tangent space), column-major fixed-size blocks.
+  /// Per-node linearisation (tangent space), fixed-size blocks, column-major but for [A B]: it
+  /// is row-major, i.e. its data are [A B]' column-major (kNz x kNdx, leading dimension kNz), so
+  /// that the backward recursion's products with it are GEMMs as stored (A'(W A) would need a
+  /// transposed copy in gemmTN), the RK4's row-major sensitivity projects into it by row copies,
+  /// and the forward sweep reads the rows of A (the columns of A') contiguously.
   struct Node {
-    Mat<kNdx, kNz> AB;  ///< [A B]
-    Mat<kNz, kNz> Z;    ///< [Q S'; S R] (Gauss-Newton; terminal: Q_N top left, zero elsewhere)
-    Mat<kNz, kNz> K;    ///< Z + [A B]'W_k+1 [A B] = [W_k *; M_k H_kk] (terminal: W_N = Q_N)
+    Eigen::Matrix<double, kNdx, kNz, Eigen::RowMajor> AB;  ///< [A B]
+    Mat<kNz, kNz> Z;  ///< [Q S'; S R] (Gauss-Newton; terminal: Q_N top left, zero elsewhere)
+    Mat<kNz, kNz> K;  ///< Z + [A B]'W_k+1 [A B] = [W_k *; M_k H_kk] (terminal: W_N = Q_N)
     Vec<kNdx> d, q, e, mu;
     Vec<kNu> r, ulo, uhi;
     Vec<kNz> g;  ///< [q; r]
@@ -219,23 +223,24 @@ class Condensing {
   /// Matrix phase and the dx0-independent vectors: H (full, symmetric), h0, A, lbA0, ubA0, lb,
   /// ub, row_scale, row_dropped. Returns false when the result is not finite.
   bool condense() noexcept {
-    // Backward: K_k = Z_k + [A B]'W_k+1 [A B] holds W_k, M_k and the diagonal block of H.
+    // Backward: K_k = Z_k + [A B]'W_k+1 [A B] holds W_k, M_k and the diagonal block of H. With
+    // ABt = [A B]' as stored: (W [A B])' = ABt W (W symmetric), then K += ABt (ABt W)'.
     for (int k = kN - 1; k >= 0; --k) {
       Node& n = nodes_[k];
-      Mat<kNdx, kNz> WAB;
-      detail::gemmNN(kNdx, kNz, kNdx, nodes_[k + 1].K.data(), kNz, n.AB.data(), kNdx, WAB.data(),
-                     kNdx, false);
+      Mat<kNz, kNdx> WABt;
+      detail::gemmNN(kNz, kNdx, kNdx, n.AB.data(), kNz, nodes_[k + 1].K.data(), kNz, WABt.data(),
+                     kNz, false);
       n.K = n.Z;
-      detail::gemmTN(kNz, kNz, kNdx, n.AB.data(), kNdx, WAB.data(), kNdx, n.K.data(), kNz, true);
+      detail::gemmNT(kNz, kNz, kNdx, n.AB.data(), kNz, WABt.data(), kNz, n.K.data(), kNz, true);
       H.block(k * kNu, k * kNu, kNu, kNu) = n.K.template bottomRightCorner<kNu, kNu>();
     }
     // Forward, on the transposes: Tt_k = [G_k0 .. G_k,k-1]' (k nu rows, kNdx columns) and the
     // free response e_k. Per node, Tt_k times [A'; M'; Cx']_k gives Tt_k+1 (before B_k' is
     // appended), the block column of H above its diagonal, and the stage's rows of A in A's
-    // row-major storage, each written in place; A_k and Cx_k are read as stored (gemmNT), their
-    // transposes never formed. Rows of A and Cx with one entry (the GTMR's thrust rows, the
-    // seed's rate rows) are scaled column copies; the other rows go through GEMMs over the
-    // leading columns they reach (the FoV rows: position and attitude, 6 of 16). The dx0 terms
+    // row-major storage, each written in place; A_k' (in [A B]') and Cx_k are read as stored
+    // (gemmNN, gemmNT), neither transposed. Rows of A and Cx with one entry (the GTMR's thrust
+    // rows, the seed's rate rows) are scaled column copies; the other rows go through GEMMs over
+    // the leading columns they reach (the FoV rows: position and attitude, 6 of 16). The dx0 terms
     // (Phi_k0) are not formed: embed() propagates dx0 itself.
     double* tt = tt_[0].data();
     double* ttn = tt_[1].data();
@@ -244,21 +249,21 @@ class Condensing {
       Node& n = nodes_[k];
       const int nc = k * kNu;  // input columns reached by node k
       nodes_[k + 1].e = n.d;
-      detail::gemvN(kNdx, kNdx, n.AB.data(), kNdx, n.e.data(), nodes_[k + 1].e.data());
+      detail::gemvT(kNdx, kNdx, n.AB.data(), kNz, n.e.data(), nodes_[k + 1].e.data());
       if (nc > 0) {
-        detail::rowStructure<kNdx>(n.AB.data(), kNdx, kNdx, nullptr, reach_, single_);
-        productByColumns(nc, tt, n.AB.data(), kNdx, kNdx, ttn, kNv);
+        detail::rowStructureT<kNdx>(n.AB.data(), kNz, kNdx, nullptr, reach_, single_);
+        productByColumns<true>(nc, tt, n.AB.data(), kNz, kNdx, ttn, kNv);
         // M_k' is the top right block of the symmetric K_k.
         detail::gemmNN(nc, kNu, kNdx, tt, kNv, n.K.data() + kNdx * kNz, kNz, H.data() + nc * kNv,
                        kNv, false);
       }
-      for (int u = 0; u < kNu; ++u)
-        for (int j = 0; j < kNdx; ++j) ttn[nc + u + j * kNv] = n.AB(j, kNdx + u);
+      for (int j = 0; j < kNdx; ++j)
+        for (int u = 0; u < kNu; ++u) ttn[nc + u + j * kNv] = n.AB(j, kNdx + u);
       if constexpr (kNc > 0) {
         const int row = k * kNc;
         if (nc > 0) {
           detail::rowStructure<kNc>(n.Cx.data(), kNc, kNdx, nullptr, reach_, single_);
-          productByColumns(nc, tt, n.Cx.data(), kNc, kNc, A.data() + long(row) * kNv, kNv);
+          productByColumns<false>(nc, tt, n.Cx.data(), kNc, kNc, A.data() + long(row) * kNv, kNv);
         }
         A.block(row, nc, kNc, kNu) = n.Cu;
         Vec<kNc> ce = n.c;
@@ -275,7 +280,7 @@ class Condensing {
     if constexpr (kNcN > 0) {
       const int row = kN * kNc;
       detail::rowStructure<kNcN>(CxN_.data(), kNcN, kNdx, nullptr, reach_, single_);
-      productByColumns(kNv, tt, CxN_.data(), kNcN, kNcN, A.data() + long(row) * kNv, kNv);
+      productByColumns<false>(kNv, tt, CxN_.data(), kNcN, kNcN, A.data() + long(row) * kNv, kNv);
       Vec<kNcN> ce = cN_;
       detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, nodes_[kN].e.data(), ce.data());
       for (int i = 0; i < kNcN; ++i) {
@@ -292,7 +297,7 @@ class Condensing {
       Node& n = nodes_[k];
       Vec<kNz> y = n.g;
       detail::gemvN(kNz, kNdx, n.Z.data(), kNz, n.e.data(), y.data());
-      detail::gemvT(kNz, kNdx, n.AB.data(), kNdx, nodes_[k + 1].mu.data(), y.data());
+      detail::gemvN(kNz, kNdx, n.AB.data(), kNz, nodes_[k + 1].mu.data(), y.data());
       n.mu = y.template head<kNdx>();
       h0.segment(k * kNu, kNu) = y.template tail<kNu>();
     }
@@ -324,7 +329,7 @@ class Condensing {
         }
       }
       xn.setZero();
-      detail::gemvN(kNdx, kNdx, n.AB.data(), kNdx, x.data(), xn.data());
+      detail::gemvT(kNdx, kNdx, n.AB.data(), kNz, x.data(), xn.data());
       x = xn;
     }
     if (kNcN > 0) {
@@ -349,7 +354,7 @@ class Condensing {
       z.template head<kNdx>() = dx[k];
       z.template tail<kNu>() = du.template segment<kNu>(k * kNu);
       dx[k + 1] = n.d;
-      detail::gemvN(kNdx, kNz, n.AB.data(), kNdx, z.data(), dx[k + 1].data());
+      detail::gemvT(kNdx, kNz, n.AB.data(), kNz, z.data(), dx[k + 1].data());
     }
   }
 
@@ -371,7 +376,7 @@ class Condensing {
       lambda[k] = n.q;
       detail::gemvN(kNdx, kNz, n.Z.data(), kNz, z.data(), lambda[k].data());  // Q dx + S'du
       if (kNc > 0) lambda[k].noalias() -= n.Cx.transpose() * y_rows.segment(k * kNc, kNc);
-      detail::gemvT(kNdx, kNdx, n.AB.data(), kNdx, lambda[k + 1].data(), lambda[k].data());
+      detail::gemvN(kNdx, kNdx, n.AB.data(), kNz, lambda[k + 1].data(), lambda[k].data());
     }
   }
 
@@ -388,20 +393,22 @@ class Condensing {
     return g < kN * kNc ? (g / (kNc > 0 ? kNc : 1) + 1) * kNu : kNv;
   }
 
-  // C (m x cols, ldc) = Tt B' for Tt (m x kNdx, leading dimension kNv) and B (cols x kNdx, ldb:
-  // A_k or Cx_k as stored, so their transposes are never formed), with the structure of B's rows
-  // from detail::rowStructure (single_, reach_): a row with one nonzero v, in column c, gives v
+  // C (m x cols, ldc) = Tt B' for Tt (m x kNdx, leading dimension kNv) and B (cols x kNdx): Cx_k
+  // as stored (ldb: its leading dimension), or, with Transposed, A_k given by A_k' (kNdx x cols,
+  // ldb: the rows of [A B]'), so that no transpose is formed. The structure of B's rows comes
+  // from detail::rowStructure(T) (single_, reach_): a row with one nonzero v, in column c, gives v
   // times column c of Tt (a copy for the unit rows: the GTMR's thrust rows and the thrust rows of
   // A; a scaled copy for the seed configuration's gamma-dependent rate rows, one entry each);
   // each run of other rows is one GEMM over the leading columns of B its entries reach. The
   // values are those of the GEMM (up to the sign of a zero).
+  template <bool Transposed>
   void productByColumns(int m, const double* tt, const double* B, int ldb, int cols, double* C,
                         int ldc) const noexcept {
     int j = 0;
     while (j < cols) {
       if (single_[j] >= 0) {
         const double* src = tt + long(single_[j]) * kNv;
-        const double v = B[j + long(single_[j]) * ldb];
+        const double v = Transposed ? B[single_[j] + long(j) * ldb] : B[j + long(single_[j]) * ldb];
         double* dst = C + long(j) * ldc;
         if (v == 1.0) {
           for (int i = 0; i < m; ++i) dst[i] = src[i];
@@ -413,7 +420,11 @@ class Condensing {
       }
       int end = j, depth = 0;
       for (; end < cols && single_[end] < 0; ++end) depth = std::max(depth, reach_[end]);
-      detail::gemmNT(m, end - j, depth, tt, kNv, B + j, ldb, C + long(j) * ldc, ldc, false);
+      if (Transposed)
+        detail::gemmNN(m, end - j, depth, tt, kNv, B + long(j) * ldb, ldb, C + long(j) * ldc, ldc,
+                       false);
+      else
+        detail::gemmNT(m, end - j, depth, tt, kNv, B + j, ldb, C + long(j) * ldc, ldc, false);
       j = end;
     }
   }

@@ -14,9 +14,12 @@
 //   // E = d(x ⊞ dx)/d dx at dx = 0 (kNx x kNdx):
 //   void tangentToEmbedding(const State& x, Eigen::Matrix<double, kNx, kNdx>& E) const noexcept;
 //   // AB = P S with P = d(normalize(y) ⊟ normalize(x))/dy at y = x (x possibly off the
-//   // manifold); the model applies P with its structure:
+//   // manifold); the model applies P with its structure, into [A B] of either storage order
+//   // (the condensing stores it row-major, i.e. [A B]' column-major):
+//   template <int Options>
 //   void projectToTangent(const State& x, const Sensitivity& S,
-//                         Eigen::Matrix<double, kNdx, kNdx + kNu>& AB) const noexcept;
+//                         Eigen::Matrix<double, kNdx, kNdx + kNu, Options>& AB) const noexcept;
+//   // (a model used only through integrate(x, u, x_next, A, B) may take the column-major one)
 //   void normalize(State& x) const noexcept;  // project back onto the manifold
 //   // optional: a reduced Sensitivity (only the blocks not known in closed form) and its
 //   // start value; without it S starts as [E 0] with E from tangentToEmbedding.
@@ -90,8 +93,10 @@ class Rk4 {
     B = AB.template rightCols<kNu>();
   }
 
-  /// The same with [A B] in one matrix (as the condensing stores it).
-  void integrate(const State& x, const Input& u, State& x_next, MatrixAB& AB) const noexcept {
+  /// The same with [A B] in one matrix of either storage order (the condensing's is row-major).
+  template <int Options>
+  void integrate(const State& x, const Input& u, State& x_next,
+                 Eigen::Matrix<double, kNdx, kNs, Options>& AB) const noexcept {
     const double h = dt_ / substeps_;
     Sensitivity S;
     initialSensitivity(*model_, x, S, 0);

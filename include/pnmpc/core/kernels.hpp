@@ -107,34 +107,17 @@ inline void rowBlockNN(int n, int k, const double* A, int lda, const double* B, 
   }
 }
 
-// Rows [i, i + RP kP) of C = [C +] A' B: the rows' columns of A are copied, transposed, into a
-// small buffer (kc of them at a time) so that rowBlockNN reads them as packets.
-template <int RP, typename Pk = Packet>
-inline void rowBlockTN(int i, int n, int k, const double* A, int lda, const double* B, int ldb,
-                       double* C, int ldc, bool accumulate) noexcept {
-  constexpr int kRows = RP * int(sizeof(Pk) / sizeof(double)), kKc = 64;
-  alignas(64) double buf[kRows * kKc];
-  for (int l0 = 0; l0 < k; l0 += kKc) {
-    const int kc = k - l0 < kKc ? k - l0 : kKc;
-    for (int l = 0; l < kc; ++l)
-      for (int r = 0; r < kRows; ++r) buf[l * kRows + r] = A[(i + r) * lda + l0 + l];
-    rowBlockNN<RP, Pk>(n, kc, buf, kRows, B + l0, ldb, C + i, ldc, accumulate || l0 > 0);
-  }
-}
-
-// The remaining rows [i, m) (fewer than a packet), scalar; A transposed (A' B) when Trans. Not
-// inlined: inlined with the constant sizes of one call site, GCC -O3 warns about iterations
-// that the row blocks exclude.
-template <bool Trans, bool TransB = false>
+// The remaining rows [i, m) (fewer than a packet), scalar. Not inlined: inlined with the
+// constant sizes of one call site, GCC -O3 warns about iterations that the row blocks exclude.
+template <bool TransB>
 EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int lda,
                                 const double* B, int ldb, double* C, int ldc,
                                 bool accumulate) noexcept {
-  const long si = Trans ? lda : 1, sl = Trans ? 1 : lda;    // strides of A along i and l
   const long bl = TransB ? ldb : 1, bj = TransB ? 1 : ldb;  // strides of B along l and j
   for (; i < m; ++i)
     for (int j = 0; j < n; ++j) {
       double s = accumulate ? C[i + j * ldc] : 0.0;
-      for (int l = 0; l < k; ++l) s += A[i * si + l * sl] * B[l * bl + j * bj];
+      for (int l = 0; l < k; ++l) s += A[i + l * lda] * B[l * bl + j * bj];
       C[i + j * ldc] = s;
     }
 }
@@ -181,7 +164,7 @@ inline void gemmNB(int m, int n, int k, const double* A, int lda, const double* 
     rowBlockNN<decltype(rp)::value, decltype(pk), TransB>(n, k, A + i0, lda, B, ldb, C + i0, ldc,
                                                           accumulate);
   });
-  if (i < m) tailRows<false, TransB>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  if (i < m) tailRows<TransB>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 }  // namespace kernel
 
@@ -198,25 +181,6 @@ template <int = 0>
 EIGEN_DONT_INLINE void gemmNT(int m, int n, int k, const double* A, int lda, const double* B,
                               int ldb, double* C, int ldc, bool accumulate) noexcept {
   kernel::gemmNB<true>(m, n, k, A, lda, B, ldb, C, ldc, accumulate);
-}
-
-/// C (m x n, ldc) = [C +] A' B, A (k x m, lda), B (k x n, ldb).
-template <int = 0>
-EIGEN_DONT_INLINE void gemmTN(int m, int n, int k, const double* A, int lda, const double* B,
-                              int ldb, double* C, int ldc, bool accumulate) noexcept {
-  using kernel::kP;
-  if (m <= 0 || n <= 0) return;
-  if (k <= 0) {
-    if (!accumulate)
-      for (int j = 0; j < n; ++j)
-        for (int i = 0; i < m; ++i) C[i + j * ldc] = 0.0;
-    return;
-  }
-  const int i = kernel::rowBlocks(m, [&](auto rp, auto pk, int i0) {
-    kernel::rowBlockTN<decltype(rp)::value, decltype(pk)>(i0, n, k, A, lda, B, ldb, C, ldc,
-                                                          accumulate);
-  });
-  if (i < m) kernel::tailRows<true>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 
 /// Structure of the `Rows` rows of a column-major block M (leading dimension ld, `cols`
@@ -281,6 +245,47 @@ void rowStructure(const double* M, int ld, int cols, int* unit, int* reach,
     for (int i = 0; i < Rows; ++i) unit[i] = n[i] == 1.0 && o[i] == 1.0 ? int(l[i]) : -1;
   if (single != nullptr)
     for (int i = 0; i < Rows; ++i) single[i] = n[i] == 1.0 ? int(l[i]) : -1;
+}
+
+/// The same for the `Rows` rows of M stored as the columns of Mt = M' (row i of M is the `cols`
+/// contiguous entries at Mt + i * ld): the condensing's A_k, kept as [A B]'. Row by row on
+/// packets of its entries, each row's counts and last column reduced across the lanes.
+template <int Rows>
+void rowStructureT(const double* Mt, int ld, int cols, int* unit, int* reach,
+                   int* single = nullptr) noexcept {
+  using namespace Eigen::internal;
+  using kernel::Packet;
+  constexpr int kP = kernel::kP;
+  const Packet zero = pset1<Packet>(0.0), one = pset1<Packet>(1.0), step = pset1<Packet>(kP);
+  Packet lane0;
+  {
+    double l[kP];
+    for (int i = 0; i < kP; ++i) l[i] = double(i);
+    lane0 = ploadu<Packet>(l);
+  }
+  const int cp = cols / kP * kP;
+  for (int i = 0; i < Rows; ++i) {
+    const double* r = Mt + long(i) * ld;
+    Packet nz = zero, ones = zero, last = pset1<Packet>(-1.0), jj = lane0;
+    for (int j = 0; j < cp; j += kP) {
+      const Packet v = ploadu<Packet>(r + j);
+      const Packet is_zero = pcmp_eq(v, zero);
+      nz = padd(nz, pandnot(one, is_zero));
+      ones = padd(ones, pand(one, pcmp_eq(v, one)));
+      last = pselect(is_zero, last, jj);
+      jj = padd(jj, step);
+    }
+    double n = predux(nz), o = predux(ones), l = predux_max(last);
+    for (int j = cp; j < cols; ++j) {
+      const bool is_zero = r[j] == 0.0;
+      n += is_zero ? 0.0 : 1.0;
+      o += r[j] == 1.0 ? 1.0 : 0.0;
+      l = is_zero ? l : double(j);
+    }
+    reach[i] = int(l) + 1;
+    if (unit != nullptr) unit[i] = n == 1.0 && o == 1.0 ? int(l) : -1;
+    if (single != nullptr) single[i] = n == 1.0 ? int(l) : -1;
+  }
 }
 
 namespace kernel {

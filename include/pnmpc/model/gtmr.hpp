@@ -222,9 +222,10 @@ class Gtmr {
   }
 
   /// AB = P S for the P of embeddingToTangent, applied block by block to the full sensitivity
-  /// that the reduced S stands for.
+  /// that the reduced S stands for (row-major S into a row-major AB: the blocks are row copies).
+  template <int Options>
   void projectToTangent(const State& x, const Sensitivity& S,
-                        Eigen::Matrix<double, kNdx, kNdx + kNu>& AB) const noexcept {
+                        Eigen::Matrix<double, kNdx, kNdx + kNu, Options>& AB) const noexcept {
     constexpr int kR = 3 + 2 * NumRotors;  // reduced columns domega, dgamma, u
     const Quat q = x.template segment<4>(kQ);
     const double n = q.norm();
