@@ -20,7 +20,7 @@ Eigen::MatrixXd randomSpd(std::mt19937& rng, int n) {
   return M * M.transpose() + n * Eigen::MatrixXd::Identity(n, n);
 }
 
-// Every panel shape: n below, at and across the panel width of 8 and the kernels' row blocks.
+// Every panel shape: n below, at and across the panel width of 6 and the kernels' row blocks.
 TEST(QpKernels, CholeskyByPanelsMatchesEigenLlt) {
   std::mt19937 rng(17);
   double worst = 0;
@@ -32,8 +32,7 @@ TEST(QpKernels, CholeskyByPanelsMatchesEigenLlt) {
     // The strict upper triangle is not read: NaN there must not reach the factor.
     a.topRows(n).triangularView<Eigen::StrictlyUpper>().setConstant(
         std::numeric_limits<double>::quiet_NaN());
-    std::vector<double> work(8 * n);
-    ASSERT_TRUE(detail::choleskyLower(n, a.data(), lda, work.data())) << "n = " << n;
+    ASSERT_TRUE(detail::choleskyLower(n, a.data(), lda)) << "n = " << n;
     const Eigen::MatrixXd L = a.topRows(n).triangularView<Eigen::Lower>();
     const Eigen::MatrixXd ref = H.llt().matrixL();
     worst = std::max(worst, (L - ref).cwiseAbs().maxCoeff() / ref.cwiseAbs().maxCoeff());
@@ -46,10 +45,9 @@ TEST(QpKernels, CholeskyByPanelsMatchesEigenLlt) {
 TEST(QpKernels, CholeskyRejectsANonPositivePivot) {
   Eigen::MatrixXd H = Eigen::MatrixXd::Identity(12, 12);
   H(9, 9) = -1.0;
-  std::vector<double> work(8 * 12);
-  EXPECT_FALSE(detail::choleskyLower(12, H.data(), 12, work.data()));
+  EXPECT_FALSE(detail::choleskyLower(12, H.data(), 12));
   H(9, 9) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(detail::choleskyLower(12, H.data(), 12, work.data()));
+  EXPECT_FALSE(detail::choleskyLower(12, H.data(), 12));
 }
 
 // Columns with `first` leading zeros, solved together with and without the offsets: the same

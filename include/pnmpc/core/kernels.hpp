@@ -39,8 +39,9 @@ EIGEN_STRONG_INLINE void unroll(F&& f) noexcept {
 // One register block of C (RP packets Pk of rows x NC columns) = [C +] A B over the k columns of
 // A: RP * NC accumulators, RP packet loads and NC broadcasts per column of A. Nothing is packed:
 // at the condensing's sizes both operands stay in L1. B's entries are only broadcast, so B may
-// as well be read transposed (TransB: C = [C +] A B' for B of NC x k), without a copy.
-template <typename Pk, int RP, int NC, bool TransB = false>
+// as well be read transposed (TransB: C = [C +] A B' for B of NC x k), without a copy. Neg:
+// C = [C] - A B (A's packets negated as they are loaded, two negations per 12 FMAs).
+template <typename Pk, int RP, int NC, bool TransB = false, bool Neg = false>
 inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, double* C, int ldc,
                     bool accumulate) noexcept {
   using namespace Eigen::internal;
@@ -56,7 +57,9 @@ inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, d
   });
   for (int l = 0; l < k; ++l) {
     Pk a[RP];
-    unroll<RP>([&](auto r) { a[r] = ploadu<Pk>(A + l * lda + r * kS); });
+    unroll<RP>([&](auto r) {
+      a[r] = Neg ? pnegate(ploadu<Pk>(A + l * lda + r * kS)) : ploadu<Pk>(A + l * lda + r * kS);
+    });
     unroll<NC>([&](auto j) {
       const Pk b = pset1<Pk>(TransB ? B[j + l * ldb] : B[l + j * ldb]);
       unroll<RP>([&](auto r) { c[r][j] = pmadd(a[r], b, c[r][j]); });
@@ -74,33 +77,33 @@ constexpr int kRowPackets = kP <= 4 ? 2 : 3;
 constexpr int kBlockCols = kP <= 4 ? 6 : 4;
 
 // RP packets Pk of rows of C, all n columns, kBlockCols at a time.
-template <int RP, typename Pk = Packet, bool TransB = false>
+template <int RP, typename Pk = Packet, bool TransB = false, bool Neg = false>
 inline void rowBlockNN(int n, int k, const double* A, int lda, const double* B, int ldb, double* C,
                        int ldc, bool accumulate) noexcept {
   const long jstep = TransB ? 1 : ldb;  // B's offset per column of C
   int j = 0;
   for (; j + kBlockCols <= n; j += kBlockCols)
-    blockNN<Pk, RP, kBlockCols, TransB>(k, A, lda, B + j * jstep, ldb, C + j * ldc, ldc,
-                                        accumulate);
+    blockNN<Pk, RP, kBlockCols, TransB, Neg>(k, A, lda, B + j * jstep, ldb, C + j * ldc, ldc,
+                                             accumulate);
   const double* b = B + j * jstep;
   double* c = C + j * ldc;
   switch (n - j) {
     case 5:
       if constexpr (kBlockCols > 5)
-        blockNN<Pk, RP, 5, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
+        blockNN<Pk, RP, 5, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
       break;
     case 4:
       if constexpr (kBlockCols > 4)
-        blockNN<Pk, RP, 4, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
+        blockNN<Pk, RP, 4, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
       break;
     case 3:
-      blockNN<Pk, RP, 3, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
+      blockNN<Pk, RP, 3, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
       break;
     case 2:
-      blockNN<Pk, RP, 2, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
+      blockNN<Pk, RP, 2, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
       break;
     case 1:
-      blockNN<Pk, RP, 1, TransB>(k, A, lda, b, ldb, c, ldc, accumulate);
+      blockNN<Pk, RP, 1, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
       break;
     default:
       break;
@@ -109,7 +112,7 @@ inline void rowBlockNN(int n, int k, const double* A, int lda, const double* B, 
 
 // The remaining rows [i, m) (fewer than a packet), scalar. Not inlined: inlined with the
 // constant sizes of one call site, GCC -O3 warns about iterations that the row blocks exclude.
-template <bool TransB>
+template <bool TransB, bool Neg = false>
 EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int lda,
                                 const double* B, int ldb, double* C, int ldc,
                                 bool accumulate) noexcept {
@@ -117,7 +120,8 @@ EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int
   for (; i < m; ++i)
     for (int j = 0; j < n; ++j) {
       double s = accumulate ? C[i + j * ldc] : 0.0;
-      for (int l = 0; l < k; ++l) s += A[i + l * lda] * B[l * bl + j * bj];
+      for (int l = 0; l < k; ++l)
+        s += (Neg ? -A[i + l * lda] : A[i + l * lda]) * B[l * bl + j * bj];
       C[i + j * ldc] = s;
     }
 }
@@ -155,16 +159,17 @@ inline int rowBlocks(int m, Block&& block) noexcept {
   return i;
 }
 
-// C = [C +] A B (TransB false) or A B' (true) by row blocks, as gemmNN / gemmNT describe.
-template <bool TransB>
+// C = [C +] A B (TransB false) or A B' (true) by row blocks, as gemmNN / gemmNT describe; Neg:
+// C = [C] - A B (or A B').
+template <bool TransB, bool Neg = false>
 inline void gemmNB(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
                    double* C, int ldc, bool accumulate) noexcept {
   if (m <= 0 || n <= 0) return;
   const int i = rowBlocks(m, [&](auto rp, auto pk, int i0) {
-    rowBlockNN<decltype(rp)::value, decltype(pk), TransB>(n, k, A + i0, lda, B, ldb, C + i0, ldc,
-                                                          accumulate);
+    rowBlockNN<decltype(rp)::value, decltype(pk), TransB, Neg>(n, k, A + i0, lda, B, ldb, C + i0,
+                                                               ldc, accumulate);
   });
-  if (i < m) tailRows<TransB>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  if (i < m) tailRows<TransB, Neg>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
 }
 }  // namespace kernel
 
@@ -181,6 +186,14 @@ template <int = 0>
 EIGEN_DONT_INLINE void gemmNT(int m, int n, int k, const double* A, int lda, const double* B,
                               int ldb, double* C, int ldc, bool accumulate) noexcept {
   kernel::gemmNB<true>(m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+}
+
+/// C (m x n, ldc) -= A B', A (m x k, lda), B (n x k, ldb): the Cholesky's panel update, whose B
+/// is rows of A itself (so it needs no negated copy).
+template <int = 0>
+EIGEN_DONT_INLINE void gemmNTSub(int m, int n, int k, const double* A, int lda, const double* B,
+                                 int ldb, double* C, int ldc) noexcept {
+  kernel::gemmNB<true, true>(m, n, k, A, lda, B, ldb, C, ldc, true);
 }
 
 /// Structure of the `Rows` rows of a column-major block M (leading dimension ld, `cols`

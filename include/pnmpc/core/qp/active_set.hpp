@@ -78,31 +78,50 @@ constexpr int sumSizes(int a, int b) {
   return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
 }
 
+// cj[i] -= sum_p cp[p][i] f[p] for i in [j, n), over P columns at once: column j is read and
+// written once instead of once per column p (the Cholesky's updates inside a panel), and the
+// entries are summed in the same order as P separate axpys.
+template <int P, typename Scalar>
+inline void panelColumnUpdate(int j, int n, Scalar* cj, const Scalar* const* cp,
+                              const Scalar* f) noexcept {
+  const Scalar* c[P];
+  Scalar ff[P];
+  for (int p = 0; p < P; ++p) {
+    c[p] = cp[p];
+    ff[p] = f[p];
+  }
+  for (int i = j; i < n; ++i) {
+    Scalar s = cj[i];
+    for (int p = 0; p < P; ++p) s -= c[p][i] * ff[p];
+    cj[i] = s;
+  }
+}
+
 // In-place lower Cholesky factor of the leading n x n block of column-major `a` (leading
 // dimension lda; the strict upper triangle is not read, and the panel updates overwrite the part
-// of it inside the diagonal blocks). Left-looking by panels of 8 columns: each panel is first
-// updated by all the columns to its left with one GEMM (for double the unpacked kernel of
-// core/kernels.hpp on a negated copy of the panel's rows, `work`: 8 n entries; Eigen's blocked
-// GEMM otherwise), then factorised column by column. Returns false at the first pivot
+// of it inside the diagonal blocks). Left-looking by panels of kPanel (6) columns: each panel is
+// first updated by all the columns to its left with one GEMM (for double the unpacked kernel of
+// core/kernels.hpp, `gemmNTSub`, whose B is the panel's rows of the left columns, read in place;
+// Eigen's blocked GEMM otherwise), then factorised column by column, each column updated by the
+// panel's columns before it in one pass (panelColumnUpdate). Returns false at the first pivot
 // that is not positive (or NaN). Why not Eigen::LLT: at the sizes of condensed MPC (n = 40-120)
-// its blocked algorithm spends most of its time in calls on 16 x 16 blocks; this takes half
-// the time at n = 80 (10-12 us against 15-21 us on the benchmark machine) with the same
-// round-off.
+// its blocked algorithm spends most of its time in calls on 16 x 16 blocks; this took half the
+// time at n = 80 in session 4 (10-12 us against 15-21 us). Session 16 (Zen 2, ts2ms's 80 x 80,
+// TSC cycles): 20,500-21,000 with panels of 8, a negated copy of the panel's rows for the GEMM
+// and one axpy per column pair inside the panel; 14,750 now (panels of 6 fill the kernel's
+// 6-column blocks; 8: 15,500, 12: 16,400), with the same round-off, bit for bit.
 template <typename Scalar>
-EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda, Scalar* work) noexcept {
+EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda) noexcept {
   using Map =
       Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>, 0, Eigen::OuterStride<>>;
-  constexpr int kPanel = 8;
+  constexpr int kPanel = 6;
   for (int j0 = 0; j0 < n; j0 += kPanel) {
     const int jb = n - j0 < kPanel ? n - j0 : kPanel;
     if (j0 > 0) {
       Scalar* panel_data = a + static_cast<long>(j0) * lda + j0;
       if constexpr (std::is_same_v<Scalar, double>) {
-        // work (j0 x jb, column-major) = -top': then panel += left work with the register-blocked
-        // kernel of core/kernels.hpp, which packs nothing (Eigen's GEMM packs both operands).
-        for (int c = 0; c < jb; ++c)
-          for (int p = 0; p < j0; ++p) work[c * j0 + p] = -a[static_cast<long>(p) * lda + j0 + c];
-        pnmpc::detail::gemmNN(n - j0, jb, j0, a + j0, lda, work, j0, panel_data, lda, true);
+        // panel -= left top' with top = the panel's rows of the left columns, as stored.
+        pnmpc::detail::gemmNTSub(n - j0, jb, j0, a + j0, lda, a + j0, lda, panel_data, lda);
       } else {
         Map panel(panel_data, n - j0, jb, Eigen::OuterStride<>(lda));
         const Map left(a + j0, n - j0, j0, Eigen::OuterStride<>(lda));
@@ -112,10 +131,31 @@ EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda, Scalar* work) no
     }
     for (int j = j0; j < j0 + jb; ++j) {
       Scalar* cj = a + static_cast<long>(j) * lda;
-      for (int p = j0; p < j; ++p) {
-        const Scalar* cp = a + static_cast<long>(p) * lda;
-        const Scalar f = cp[j];
-        for (int i = j; i < n; ++i) cj[i] -= cp[i] * f;
+      const Scalar* cp[kPanel];
+      Scalar f[kPanel];
+      const int np = j - j0;
+      for (int p = 0; p < np; ++p) {
+        cp[p] = a + static_cast<long>(j0 + p) * lda;
+        f[p] = cp[p][j];
+      }
+      switch (np) {
+        case 1:
+          panelColumnUpdate<1>(j, n, cj, cp, f);
+          break;
+        case 2:
+          panelColumnUpdate<2>(j, n, cj, cp, f);
+          break;
+        case 3:
+          panelColumnUpdate<3>(j, n, cj, cp, f);
+          break;
+        case 4:
+          panelColumnUpdate<4>(j, n, cj, cp, f);
+          break;
+        case 5:
+          panelColumnUpdate<5>(j, n, cj, cp, f);
+          break;
+        default:
+          break;
       }
       const Scalar d = cj[j];
       if (!(d > Scalar(0))) return false;
@@ -347,7 +387,6 @@ class ActiveSetQp {
     L_.setZero(n, n);
     Lt_.setZero(n, n);
     Ldinv_.setZero(n);
-    chol_work_.setZero(8 * n, 1);
     Rdinv_.setZero(n);
     Q_.setZero(n, n);
     R_.setZero(n, n);
@@ -1413,14 +1452,11 @@ class ActiveSetQp {
   Clock::time_point start_{};
   QpInfo info_;
 
-  static constexpr int kCholWork = NV == Eigen::Dynamic ? Eigen::Dynamic : 8 * NV;
-  using CholWork = typename detail::MatrixStorage<Scalar, kCholWork, 1, Eigen::ColMajor>::type;
   SquareMatrix H_, Q_, R_;
   SquareMatrix L_;         // P (H + delta I) P = L L' in the lower triangle (upper: stale)
   SquareMatrix Lt_;        // L' in the upper triangle, for the L^-T solves
   Vector Ldinv_;           // 1 / diag(L): the triangular solves multiply instead of divide
   Vector Rdinv_;           // 1 / diag(R) of the working set's QR
-  CholWork chol_work_;     // 8 n: one panel of the Cholesky factorisation
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: F^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
@@ -1457,7 +1493,7 @@ QpStatus ActiveSetQp<NV, NC, Scalar>::factorise() noexcept {
   const Scalar scale = std::max(Scalar(1), max_diag);
   delta_ = 0;
   L_ = H_.reverse();  // P H P (see solveL)
-  bool ok = detail::choleskyLower(n_, L_.data(), int(L_.outerStride()), chol_work_.data());
+  bool ok = detail::choleskyLower(n_, L_.data(), int(L_.outerStride()));
   if (ok) {
     // Treat near-singular pivots as singular: pivot^2 below 1e-10 * scale.
     for (int j = 0; j < n_; ++j) {
@@ -1469,7 +1505,7 @@ QpStatus ActiveSetQp<NV, NC, Scalar>::factorise() noexcept {
     if (!(delta_ > 0)) return QpStatus::NumericalFailure;
     L_ = H_.reverse();
     L_.diagonal().array() += delta_;
-    if (!detail::choleskyLower(n_, L_.data(), int(L_.outerStride()), chol_work_.data()))
+    if (!detail::choleskyLower(n_, L_.data(), int(L_.outerStride())))
       return QpStatus::NumericalFailure;
   }
   Lt_.template triangularView<Eigen::Upper>() = L_.transpose();
