@@ -136,9 +136,11 @@ TEST(GtmrOcp, HexaThreePairsJacobiansMatchCentralDifferences) {
 // Cu_k at node k, scaled by row_scale (dropped rows zero). The motor-limited quad's
 // gamma-dependent rate rows have one entry each (the condensing's scaled copies), its thrust
 // rows are unit rows (copies), the FoV rows dense: every kind of row the forward sweep takes
-// apart. A random trajectory near hover, with gaps.
+// apart. A random trajectory near hover, with gaps. Each row is zero beyond row_length (0 for a
+// dropped row, and only then); `shorter` counts the rows whose length is below their reach
+// (the FoV rows, which have no inputs of their own node).
 template <class Ocp>
-double condensedRowsWorst(const Ocp& ocp, unsigned seed) {
+double condensedRowsWorst(const Ocp& ocp, unsigned seed, int& shorter) {
   using Cond = Condensing<Ocp>;
   constexpr int N = Ocp::kHorizon, nu = Ocp::kNu, ndx = Ocp::kNdx, nc = Ocp::kNc;
   std::mt19937 rng(seed);
@@ -177,6 +179,12 @@ double condensedRowsWorst(const Ocp& ocp, unsigned seed) {
       }
       want *= cond->row_scale(g);
       worst = std::max(worst, (cond->A.row(g) - want).cwiseAbs().maxCoeff());
+      const int len = cond->row_length(g), reach = k < N ? (k + 1) * nu : N * nu;
+      const bool zero_beyond = len >= 0 && len <= reach &&
+                               (len == N * nu || cond->A.row(g).tail(N * nu - len).isZero(0));
+      if (!zero_beyond || (len == 0) != (cond->row_dropped(g) == 1))
+        worst = std::numeric_limits<double>::infinity();
+      shorter += len < reach ? 1 : 0;
     }
   }
   return worst;
@@ -190,11 +198,13 @@ TEST(GtmrOcp, CondensedRowsEqualTheDenseProducts) {
   const GtmrOcp<4, 2, 20> two_pairs(quad, 0.05, 1, GtmrWeights{},
                                     {test::frontCamera(), test::downCamera()}, {{0}, {1}});
   double worst = 0.0;
+  int shorter = 0;
   for (unsigned seed = 1; seed <= 3; ++seed) {
-    worst = std::max(worst, condensedRowsWorst(seed_like, seed));
-    worst = std::max(worst, condensedRowsWorst(two_pairs, seed));
+    worst = std::max(worst, condensedRowsWorst(seed_like, seed, shorter));
+    worst = std::max(worst, condensedRowsWorst(two_pairs, seed, shorter));
   }
   EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(shorter, 0) << "the FoV rows end a block before their reach";
   std::printf("condensed rows against the dense products: worst difference %.1e\n", worst);
 }
 

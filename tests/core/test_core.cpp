@@ -399,9 +399,14 @@ TEST(CoreCondensing, UnreachableInitialRowsAreDropped) {
   const auto& cond = rti.core().condensing();
   EXPECT_EQ(cond.row_dropped(0), 1);
   EXPECT_EQ(cond.row_dropped(1), 1);
+  EXPECT_EQ(cond.row_length(0), 0);
+  EXPECT_EQ(cond.row_length(1), 0);
   for (int g = 2; g < 2 * kN + 1; ++g) {
     EXPECT_EQ(cond.row_dropped(g), 0) << g;
     EXPECT_NEAR(cond.A.row(g).norm(), 1.0, 1e-12) << "rows are scaled to unit norm";
+    const int len = cond.row_length(g);
+    ASSERT_GT(len, 0) << g;
+    EXPECT_TRUE(cond.A.row(g).tail(cond.A.cols() - len).isZero(0)) << "zero beyond the length";
   }
 }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <vector>
 
 #include "pnmpc/core/qp/active_set.hpp"
 #include "qp/qp_test_util.hpp"
@@ -209,6 +210,92 @@ TEST(QpRandom, ReferencedUnitRowsGiveTheCopyingSolversSolution) {
       "unit rows referenced: %d, copied: %d, NaN inputs rejected: %d; worst KKT %.1e, objective "
       "%.1e, |dz| %.1e\n",
       referenced, copied, invalid, worst_kkt, worst_obj, worst_dz);
+}
+
+// ActiveSetQp::declareRows: unit rows with prefix structure, solved by a solver that scans them
+// (reference_unit_rows), by one given their exact lengths and by one given upper bounds (n, or
+// the length rounded up to a multiple of 4), all cold: the same status and working-set size,
+// solutions within 1e-12, certified. The declaration holds for one solve only (the next one,
+// undeclared, scans and reads in place again), lengths outside [0, n] fall back to the scan,
+// and a NaN in a declared row is never Optimal.
+TEST(QpRandom, DeclaredRowsGiveTheScannedSolution) {
+  std::mt19937 rng(20261220);
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  int failures = 0, checked = 0, poisoned = 0;
+  double worst = 0.0;
+  QpSettings settings;
+  settings.reference_unit_rows = true;
+  for (int t = 0; t < 120; ++t) {
+    const int n = std::uniform_int_distribution<int>(2, 90)(rng);
+    const int m = std::uniform_int_distribution<int>(1, std::min(260, 3 * n))(rng);
+    test::RandomQp q = test::makeRandomQp(rng, n, m, 0.5, true, /*prefix_rows=*/true);
+    std::vector<int> exact(m), rounded(m), full(m, n);
+    for (int i = 0; i < m; ++i) {
+      const double s = q.A.row(i).norm();
+      int len = n;
+      while (len > 0 && q.A(i, len - 1) == 0.0) --len;
+      exact[i] = len;
+      rounded[i] = std::min(n, (len + 3) / 4 * 4);
+      if (s == 0.0) {
+        full[i] = 0;  // a zero row declared zero (declared n it would read as a unit row)
+        continue;
+      }
+      q.A.row(i) /= s;
+      q.lbA(i) /= s;
+      q.ubA(i) /= s;
+    }
+    const RowMajor Ar = q.A;
+    ActiveSetQp<> scan(n, m, settings), ex(n, m, settings), up(n, m, settings), rd(n, m, settings);
+    const QpStatus st = scan.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA);
+    ex.declareRows(exact.data());
+    const QpStatus st_ex = ex.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA);
+    up.declareRows(full.data());
+    const QpStatus st_up = up.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA);
+    rd.declareRows(rounded.data());
+    const QpStatus st_rd = rd.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA);
+    double d = 0.0;
+    for (const ActiveSetQp<>* o : {&ex, &up, &rd})
+      d = std::max(d, (o->primal() - scan.primal()).lpNorm<Eigen::Infinity>());
+    worst = std::max(worst, d);
+    bool ok = st == QpStatus::Optimal && st_ex == st && st_up == st && st_rd == st && d < 1e-12 &&
+              ex.info().working_set_size == scan.info().working_set_size &&
+              up.info().working_set_size == scan.info().working_set_size &&
+              ex.info().rows_referenced && up.info().rows_referenced &&
+              test::independentKkt(q, ex) < 1e-8 && test::independentKkt(q, up) < 1e-8;
+    // One solve only: the next one scans (and still reads the unit rows in place).
+    ok = ok && ex.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA) == st &&
+         ex.info().rows_referenced &&
+         (ex.primal() - scan.primal()).lpNorm<Eigen::Infinity>() < 1e-12;
+    // A length outside [0, n]: the declaration is ignored, A scanned.
+    std::vector<int> bad = exact;
+    bad[std::uniform_int_distribution<int>(0, m - 1)(rng)] = t % 2 == 0 ? -1 : n + 1;
+    ex.declareRows(bad.data());
+    ok = ok && ex.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA) == st &&
+         (ex.primal() - scan.primal()).lpNorm<Eigen::Infinity>() < 1e-12;
+    // A NaN inside a declared row's length: not Optimal.
+    int row = -1;
+    for (int i = 0; i < m && row < 0; ++i)
+      if (exact[i] > 0) row = i;
+    if (row >= 0) {
+      RowMajor An = Ar;
+      An(row, exact[row] - 1) = NAN;
+      ActiveSetQp<> nan(n, m, settings);
+      nan.declareRows(exact.data());
+      ok = ok && nan.solve(q.H, q.h, An, q.lb, q.ub, q.lbA, q.ubA) != QpStatus::Optimal;
+      ++poisoned;
+    }
+    ++checked;
+    if (!ok) {
+      if (failures < 10)
+        ADD_FAILURE() << "problem " << t << " n=" << n << " m=" << m << " status " << toString(st)
+                      << " / " << toString(st_ex) << " / " << toString(st_up) << " / "
+                      << toString(st_rd) << " |dz| " << d;
+      ++failures;
+    }
+  }
+  EXPECT_EQ(failures, 0);
+  EXPECT_GT(poisoned, 100);
+  std::printf("declared rows: %d problems, worst |dz| against the scan %.1e\n", checked, worst);
 }
 
 // A solver copied with the matrix it references reads the copy after rebindRows: the original

@@ -135,6 +135,7 @@ class Condensing {
         ubA0(kNg),
         row_scale(kNg),
         row_dropped(kNg),
+        row_length(kNg),
         lb(kNv),
         ub(kNv),
         tt_{MatrixX::Zero(kNv, kNdx), MatrixX::Zero(kNv, kNdx)} {
@@ -145,6 +146,7 @@ class Condensing {
     ubA0.setZero();
     row_scale.setOnes();
     row_dropped.setZero();
+    row_length.setZero();
     lb.setZero();
     ub.setZero();
     for (Node& n : nodes_) {
@@ -449,6 +451,7 @@ class Condensing {
         ubA0(i) = kInf;
         row_scale(i) = 0.0;
         row_dropped(i) = 1;
+        row_length(i) = 0;
         ++dropped_;
         continue;
       }
@@ -458,6 +461,16 @@ class Condensing {
       ubA0(i) *= s;
       row_scale(i) = s;
       row_dropped(i) = 0;
+      // Its length, by blocks of kNu from its reach: a stage row without inputs of its own node
+      // (Cu_k = 0: the FoV rows) ends a block earlier.
+      const double* row = A.data() + long(i) * kNv;
+      int l = len;
+      for (; l > kNu; l -= kNu) {
+        bool zero = true;
+        for (int j = l - kNu; j < l; ++j) zero = zero && row[j] == 0.0;
+        if (!zero) break;
+      }
+      row_length(i) = l;
     }
     return finite;
   }
@@ -471,6 +484,9 @@ class Condensing {
   RowMatrixX A;
   VectorX lbA0, ubA0, row_scale;
   Eigen::VectorXi row_dropped;
+  /// Row i of A is zero beyond its first row_length(i) entries (0: a dropped row), for
+  /// qp::ActiveSetQp::declareRows().
+  Eigen::VectorXi row_length;
   VectorX lb, ub;  ///< absolute input bounds; subtract ubar for the QP
 
  private:

@@ -192,6 +192,7 @@ class Shooting {
   /// The predictive QP at dx0 = 0 (hot-start preparation: factorises H and refreshes the
   /// working set before the measurement arrives).
   qp::QpStatus solvePredictive(int& iterations) noexcept {
+    qp_.declareRows(cond_.row_length.data());  // unit or zero rows, lengths known
     const qp::QpStatus st =
         qp_.solve(cond_.H, cond_.h0, cond_.A, lbu_, ubu_, cond_.lbA0, cond_.ubA0);
     iterations = qp_.info().iterations;
@@ -208,6 +209,7 @@ class Shooting {
     if (!direct) {
       if (start == Start::Cold) qp_.resetWorkingSet();
       if (start == Start::Hot) qp_.rebindRows(cond_.A);  // this object may be a copy
+      if (start != Start::Hot) qp_.declareRows(cond_.row_length.data());
       out.status = start == Start::Hot ? qp_.solveHot(h_, lbu_, ubu_, lbA_, ubA_)
                                        : qp_.solve(cond_.H, h_, cond_.A, lbu_, ubu_, lbA_, ubA_);
       out.iterations = qp_.info().iterations;

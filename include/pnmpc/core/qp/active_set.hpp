@@ -447,6 +447,8 @@ class ActiveSetQp {
     start_ = t0;
     resetInfo();
     has_factor_ = false;
+    const int* declared = declared_len_;  // declareRows(): for this solve only
+    declared_len_ = nullptr;
     if (!sizes_ok_ || H.rows() != n_ || H.cols() != n_ || A.rows() != m_ ||
         (m_ > 0 && A.cols() != n_)) {
       return finish(QpStatus::InvalidInput, t0);
@@ -460,7 +462,7 @@ class ActiveSetQp {
     H_.template triangularView<Eigen::StrictlyUpper>() = H_.transpose();  // H from its lower part
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
-    if (!scaleRows(A)) return finish(QpStatus::InvalidInput, t0);
+    if (!scaleRows(A, declared)) return finish(QpStatus::InvalidInput, t0);
     scaleRowBounds();
     prepareThresholds();
     st = factorise();
@@ -531,6 +533,19 @@ class ActiveSetQp {
       return false;
     }
   }
+  /// Declares the rows of the A of the next solve() (one solve only; with
+  /// QpSettings::reference_unit_rows and a row-major A read in place): row i is zero beyond its
+  /// first lengths[i] entries and has unit Euclidean norm, or is a zero row when lengths[i] is
+  /// 0. The solver then takes the lengths and scales as given instead of reading A for them (a
+  /// pass over its rows: 12,200 TSC cycles for the quad's predictive QP, 412 x 80, Zen 2). The
+  /// caller answers for it: a length may be an upper bound (the products are then longer, not
+  /// wrong), but never shorter than the row, and the rows must be finite (a non-finite row value
+  /// makes the result NumericalFailure, never Optimal); rows that are not unit but declared so
+  /// are solved as given, only the tolerances are then not relative to their norms. Lengths
+  /// outside [0, n] make the solver read A as without the declaration. `lengths` (m entries)
+  /// must stay valid until that solve() returns. The condensing's rows are unit or zero by
+  /// construction and it knows their lengths (Condensing::row_length).
+  void declareRows(const int* lengths) noexcept { declared_len_ = lengths; }
   /// Forget the working set: the next solve starts cold.
   void resetWorkingSet() noexcept {
     ws_.setZero();
@@ -577,7 +592,7 @@ class ActiveSetQp {
   // only those the last solve wrote are cleared (A_ is zero beyond group_len_ between solves).
   // The condensing's A is block lower triangular, about half zeros (docs/qp.md).
   template <typename DA>
-  bool scaleRows(const Eigen::MatrixBase<DA>& A) noexcept {
+  bool scaleRows(const Eigen::MatrixBase<DA>& A, const int* declared = nullptr) noexcept {
     zero_rows_ = 0;
     if constexpr (DA::RowsAtCompileTime == 0) {
       return true;  // no rows (Eigen rejects row blocks of zero-row fixed matrices)
@@ -587,7 +602,9 @@ class ActiveSetQp {
       const Scalar* src = A.derived().data();
       const long lds = long(A.derived().outerStride());
       a_ref_ = nullptr;
-      if (settings_.reference_unit_rows && referenceUnitRows(src, lds)) return true;
+      if (settings_.reference_unit_rows &&
+          (referenceDeclaredRows(src, lds, declared) || referenceUnitRows(src, lds)))
+        return true;
       Scalar* dst = A_.data();
       const long ldd = long(A_.outerStride());
       using DynRow = Eigen::Matrix<Scalar, 1, Eigen::Dynamic>;
@@ -657,6 +674,33 @@ class ActiveSetQp {
         zero_rows_ += zero ? 1 : 0;
         row_scale_(r0 + k) = zero ? Scalar(0) : Scalar(1);
         bound_scale_(r0 + k) = Scalar(1);
+      }
+      group_len_(g) = len;
+      area += 4L * len;
+    }
+    setPrefixRows(area);
+    a_ref_ = src;
+    a_ref_ld_ = lds;
+    return true;
+  }
+
+  // declareRows(): the lengths and scales as declared, A read in place; false (nothing changed)
+  // without a declaration or with a length outside [0, n]. O(m): A is not read.
+  bool referenceDeclaredRows(const Scalar* src, long lds, const int* lengths) noexcept {
+    if (lengths == nullptr || m_ == 0 || src == nullptr) return false;
+    for (int i = 0; i < m_; ++i)
+      if (lengths[i] < 0 || lengths[i] > n_) return false;
+    long area = 0;
+    zero_rows_ = 0;
+    for (int g = 0; 4 * g < m_; ++g) {
+      const int r0 = 4 * g, rows = std::min(4, m_ - r0);
+      int len = 0;
+      for (int k = 0; k < rows; ++k) {
+        const int l = lengths[r0 + k];
+        zero_rows_ += l == 0 ? 1 : 0;
+        row_scale_(r0 + k) = l == 0 ? Scalar(0) : Scalar(1);
+        bound_scale_(r0 + k) = Scalar(1);
+        len = std::max(len, l);
       }
       group_len_(g) = len;
       area += 4L * len;
@@ -1467,6 +1511,7 @@ class ActiveSetQp {
   int q_start_ = 0;                        // the columns of Q1 are zero above this entry
   Eigen::Matrix<int, NC, 1> copy_len_;     // rows 4g .. 4g + 3 of the copy A_ are zero from here
   const Scalar* a_ref_ = nullptr;          // the caller's rows when referenced (rowData())
+  const int* declared_len_ = nullptr;      // declareRows() for the next solve()
   long a_ref_ld_ = 0;
   Eigen::Matrix<int, NC, 1> group_len_;  // rows 4g .. 4g + 3 of A_ are zero from this column
                                          // on (entries g <= (m - 1) / 4; see findRowLengths)
@@ -1663,7 +1708,8 @@ QpStatus ActiveSetQp<NV, NC, Scalar>::finish(QpStatus st, Clock::time_point t0) 
     const double ptol = 1e3 * settings_.feasibility_tol, dtol = settings_.optimality_tol;
     if (!(info_.primal_feasibility <= ptol) || !(info_.dual_feasibility <= dtol) ||
         !(info_.stationarity <= dtol) || !(info_.complementarity <= dtol) ||
-        !((z_.array() * Scalar(0)).sum() == Scalar(0))) {  // z finite
+        !((z_.array() * Scalar(0)).sum() == Scalar(0)) ||   // z finite
+        !((Az_.array() * Scalar(0)).sum() == Scalar(0))) {  // so A z (declared rows: A too)
       info_.status = st = QpStatus::NumericalFailure;
       qr_valid_ = false;
     }
