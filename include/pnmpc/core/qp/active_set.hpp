@@ -138,25 +138,10 @@ EIGEN_DONT_INLINE bool choleskyLower(int n, Scalar* a, int lda) noexcept {
         cp[p] = a + static_cast<long>(j0 + p) * lda;
         f[p] = cp[p][j];
       }
-      switch (np) {
-        case 1:
-          panelColumnUpdate<1>(j, n, cj, cp, f);
-          break;
-        case 2:
-          panelColumnUpdate<2>(j, n, cj, cp, f);
-          break;
-        case 3:
-          panelColumnUpdate<3>(j, n, cj, cp, f);
-          break;
-        case 4:
-          panelColumnUpdate<4>(j, n, cj, cp, f);
-          break;
-        case 5:
-          panelColumnUpdate<5>(j, n, cj, cp, f);
-          break;
-        default:
-          break;
-      }
+      pnmpc::detail::kernel::unroll<kPanel - 1>([&](auto i) {  // np = 1 .. kPanel - 1
+        constexpr int kCols = decltype(i)::value + 1;
+        if (np == kCols) panelColumnUpdate<kCols>(j, n, cj, cp, f);
+      });
       const Scalar d = cj[j];
       if (!(d > Scalar(0))) return false;
       const Scalar r = std::sqrt(d), inv = Scalar(1) / r;
