@@ -223,7 +223,7 @@ class Condensing {
   }
 
   /// Matrix phase and the dx0-independent vectors: H (full, symmetric), h0, A, lbA0, ubA0, lb,
-  /// ub, row_scale, row_dropped. Returns false when the result is not finite.
+  /// ub, row_scale, row_dropped, row_length. Returns false when the result is not finite.
   bool condense() noexcept {
     // Backward: K_k = Z_k + [A B]'W_k+1 [A B] holds W_k, M_k and the diagonal block of H. With
     // ABt = [A B]' as stored: (W [A B])' = ABt W (W symmetric), then K += ABt (ABt W)'.

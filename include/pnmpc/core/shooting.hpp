@@ -208,8 +208,10 @@ class Shooting {
     const bool direct = settings_.always_soften && anySoftenable();
     if (!direct) {
       if (start == Start::Cold) qp_.resetWorkingSet();
-      if (start == Start::Hot) qp_.rebindRows(cond_.A);  // this object may be a copy
-      if (start != Start::Hot) qp_.declareRows(cond_.row_length.data());
+      if (start == Start::Hot)
+        qp_.rebindRows(cond_.A);  // this object may be a copy
+      else
+        qp_.declareRows(cond_.row_length.data());
       out.status = start == Start::Hot ? qp_.solveHot(h_, lbu_, ubu_, lbA_, ubA_)
                                        : qp_.solve(cond_.H, h_, cond_.A, lbu_, ubu_, lbA_, ubA_);
       out.iterations = qp_.info().iterations;

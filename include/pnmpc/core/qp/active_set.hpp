@@ -656,16 +656,12 @@ class ActiveSetQp {
           zero_rows_ = 0;
           return false;
         }
-        zero_rows_ += zero ? 1 : 0;
-        row_scale_(r0 + k) = zero ? Scalar(0) : Scalar(1);
-        bound_scale_(r0 + k) = Scalar(1);
+        referenceRow(r0 + k, zero);
       }
       group_len_(g) = len;
       area += 4L * len;
     }
-    setPrefixRows(area);
-    a_ref_ = src;
-    a_ref_ld_ = lds;
+    referenceRows(src, lds, area);
     return true;
   }
 
@@ -676,24 +672,31 @@ class ActiveSetQp {
     for (int i = 0; i < m_; ++i)
       if (lengths[i] < 0 || lengths[i] > n_) return false;
     long area = 0;
-    zero_rows_ = 0;
     for (int g = 0; 4 * g < m_; ++g) {
       const int r0 = 4 * g, rows = std::min(4, m_ - r0);
       int len = 0;
       for (int k = 0; k < rows; ++k) {
-        const int l = lengths[r0 + k];
-        zero_rows_ += l == 0 ? 1 : 0;
-        row_scale_(r0 + k) = l == 0 ? Scalar(0) : Scalar(1);
-        bound_scale_(r0 + k) = Scalar(1);
-        len = std::max(len, l);
+        referenceRow(r0 + k, lengths[r0 + k] == 0);
+        len = std::max(len, lengths[r0 + k]);
       }
       group_len_(g) = len;
       area += 4L * len;
     }
+    referenceRows(src, lds, area);
+    return true;
+  }
+
+  // A row read in place: scale 1, or 0 for a zero row (as storeScaledRow gives them).
+  void referenceRow(int r, bool zero) noexcept {
+    zero_rows_ += zero ? 1 : 0;
+    row_scale_(r) = zero ? Scalar(0) : Scalar(1);
+    bound_scale_(r) = Scalar(1);
+  }
+  // The caller's rows are read in place from now on; `area` entries of their prefixes.
+  void referenceRows(const Scalar* src, long lds, long area) noexcept {
     setPrefixRows(area);
     a_ref_ = src;
     a_ref_ld_ = lds;
-    return true;
   }
 
   // The rows the solver reads: the caller's (reference_unit_rows) or the scaled copy A_.
