@@ -40,6 +40,56 @@ TEST(QpRandom, KktCertificateOnTenThousandRandomQps) {
               double(iters) / total, worst);
 }
 
+// The solver evaluates H z of its stationarity residual through its Cholesky factor
+// (computeOutputs): the residual it reports must be the one H gives, to round-off, for positive
+// definite H and for semidefinite H (regularised: L L' = P (H + delta I) P), cold and after hot
+// starts that move the point.
+TEST(QpRandom, StationarityThroughTheFactorMatchesTheResidualWithH) {
+  std::mt19937 rng(20261218);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  double worst = 0, largest = 0;
+  int solves = 0, regularised = 0;
+  for (int t = 0; t < 600; ++t) {
+    const int n = std::uniform_int_distribution<int>(2, t < 500 ? 40 : 100)(rng);
+    const int m = std::uniform_int_distribution<int>(0, 2 * n)(rng);
+    test::RandomQp q = test::makeRandomQp(rng, n, m, 0.5, true, /*prefix_rows=*/t % 2 == 0);
+    if (t % 3 == 0) {  // semidefinite: rank n / 2, the same optimum and multipliers
+      Eigen::MatrixXd B(n, std::max(1, n / 2));
+      for (int i = 0; i < B.size(); ++i) B.data()[i] = N01(rng);
+      const Eigen::VectorXd Ny = q.h + q.H * q.z;  // yb + A'yc
+      q.H = B * B.transpose() / n;
+      q.h = Ny - q.H * q.z;
+    }
+    ActiveSetQp<> s(n, m);
+    for (int k = 0; k < 3; ++k) {
+      const QpStatus st = k == 0 ? s.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA)
+                                 : s.solveHot(q.h, q.lb, q.ub, q.lbA, q.ubA);
+      if (st != QpStatus::Optimal) continue;
+      const Eigen::VectorXd Hz = q.H * s.primal();
+      const Eigen::VectorXd Ay = q.A.transpose() * s.dualRows();
+      const Eigen::VectorXd r = Hz + q.h - s.dualBounds() - Ay;
+      const double ref =
+          std::max({1.0, Hz.lpNorm<Eigen::Infinity>(), q.h.lpNorm<Eigen::Infinity>(),
+                    s.dualBounds().lpNorm<Eigen::Infinity>(), Ay.lpNorm<Eigen::Infinity>()});
+      const double with_h = r.lpNorm<Eigen::Infinity>() / ref;
+      const double diff = std::abs(s.info().stationarity - with_h);
+      worst = std::max(worst, diff);
+      largest = std::max(largest, with_h);
+      ++solves;
+      regularised += s.info().regularisation > 0 ? 1 : 0;
+      EXPECT_LT(diff, 1e-12) << "problem " << t << " solve " << k << " n=" << n << " m=" << m
+                             << ": reported " << s.info().stationarity << ", with H " << with_h;
+      q.h += 0.1 * Eigen::VectorXd::NullaryExpr(n, [&] { return N01(rng); });  // move the point
+    }
+  }
+  EXPECT_GT(solves, 1500);
+  EXPECT_GT(regularised, 400);
+  std::printf(
+      "stationarity through the factor: %d solves (%d regularised), largest %.2e, "
+      "worst difference to H's %.2e\n",
+      solves, regularised, largest, worst);
+}
+
 // Rows that are zero beyond a prefix (condensed MPC's block triangle) take the solver's
 // row-prefix products (four rows at a time up to the longest of the four, m % 4 rows apart);
 // the certificate is computed independently from the dense A.

@@ -196,6 +196,45 @@ EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, 
   }
 }
 
+// y = L x for the leading n x n lower triangle of column-major L (leading dimension ld): four
+// columns at a time, their diagonal block by scalars, then the rows below them on packets with
+// two accumulator chains. The certificate's H z through the factor (computeOutputs): 80 x 80 in
+// 720 TSC cycles, where the dense H z takes 1,300 (the triangle is half the bytes; Zen 2).
+template <typename Scalar>
+EIGEN_DONT_INLINE void lowerProduct(int n, const Scalar* L, int ld, const Scalar* x,
+                                    Scalar* y) noexcept {
+  for (int i = 0; i < n; ++i) y[i] = Scalar(0);
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    const Scalar* c0 = L + static_cast<long>(j) * ld;
+    const Scalar *c1 = c0 + ld, *c2 = c1 + ld, *c3 = c2 + ld;
+    const Scalar x0 = x[j], x1 = x[j + 1], x2 = x[j + 2], x3 = x[j + 3];
+    y[j] += c0[j] * x0;
+    y[j + 1] += c0[j + 1] * x0 + c1[j + 1] * x1;
+    y[j + 2] += c0[j + 2] * x0 + c1[j + 2] * x1 + c2[j + 2] * x2;
+    y[j + 3] += c0[j + 3] * x0 + c1[j + 3] * x1 + c2[j + 3] * x2 + c3[j + 3] * x3;
+    int i = j + 4;
+    if constexpr (std::is_same_v<Scalar, double>) {
+      using namespace Eigen::internal;
+      using Pk = pnmpc::detail::kernel::Packet;
+      constexpr int kP = pnmpc::detail::kernel::kP;
+      const Pk p0 = pset1<Pk>(x0), p1 = pset1<Pk>(x1), p2 = pset1<Pk>(x2), p3 = pset1<Pk>(x3);
+      for (; i + kP <= n; i += kP) {
+        Pk a = pmadd(ploadu<Pk>(c0 + i), p0, ploadu<Pk>(y + i));
+        Pk b = pmul(ploadu<Pk>(c1 + i), p1);
+        a = pmadd(ploadu<Pk>(c2 + i), p2, a);
+        b = pmadd(ploadu<Pk>(c3 + i), p3, b);
+        pstoreu(y + i, padd(a, b));
+      }
+    }
+    for (; i < n; ++i) y[i] += c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+  }
+  for (; j < n; ++j) {
+    const Scalar* c = L + static_cast<long>(j) * ld;
+    for (int i = j; i < n; ++i) y[i] += c[i] * x[j];
+  }
+}
+
 // x <- L^-1 x: the above for one vector.
 template <typename Scalar>
 inline void solveLowerInPlace(int n, const Scalar* L, int ld, const Scalar* dinv,
@@ -358,6 +397,7 @@ class ActiveSetQp {
 
   /// Working-set codes, per bound then per row.
   static constexpr int kLower = -1, kInactive = 0, kUpper = 1, kEquality = 2;
+  static_assert(kInactive == 0, "sanitiseWorkingSet() finds the active codes by OR-ing them");
 
   explicit ActiveSetQp(int nv = NV, int nc = NC, const QpSettings& settings = {})
       : n_(nv), m_(nc), settings_(settings) {
@@ -392,6 +432,7 @@ class ActiveSetQp {
     lbA_.setZero(m);
     ubA_.setZero(m);
     z_.setZero(n);
+    z_pre_.setZero(n);
     z_prev_.setZero(n);
     Az_.setZero(m);
     yb_.setZero(n);
@@ -445,11 +486,9 @@ class ActiveSetQp {
       return finish(QpStatus::InvalidInput, t0);
     }
     H_.template triangularView<Eigen::StrictlyUpper>() = H_.transpose();  // H from its lower part
+    if (!scaleRows(A, declared)) return finish(QpStatus::InvalidInput, t0);
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
-    if (!scaleRows(A, declared)) return finish(QpStatus::InvalidInput, t0);
-    scaleRowBounds();
-    prepareThresholds();
     st = factorise();
     if (st != QpStatus::Optimal) return finish(st, t0);
     has_factor_ = true;
@@ -471,8 +510,6 @@ class ActiveSetQp {
     if (!has_factor_) return finish(QpStatus::InvalidInput, t0);
     QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
     if (st != QpStatus::Optimal) return finish(st, t0);
-    scaleRowBounds();
-    prepareThresholds();
     info_.warm_started = has_ws_;
     if (!has_ws_) ws_.setZero();
     const bool unchanged = sanitiseWorkingSet();
@@ -559,18 +596,94 @@ class ActiveSetQp {
     ub_ = ub;
     lbA_ = lbA;
     ubA_ = ubA;
-    // h finite: sum(0 h) = 0 (an Inf or NaN makes it NaN). Bounds: lo <= hi, lo < +inf and
-    // hi > -inf all hold iff hi - lo >= 0 (NaN for a NaN and for equal infinite bounds, -inf for
-    // lo = +inf or hi = -inf). Vectorised reductions; NaN propagates through the minimum.
+    // h finite: sum(0 h) = 0 (an Inf or NaN makes it NaN).
     if (!((h_.array() * Scalar(0)).sum() == Scalar(0))) return QpStatus::InvalidInput;
-    bound_gap_ = (ub_ - lb_).template minCoeff<Eigen::PropagateNaN>();
-    if (!(bound_gap_ >= 0)) return QpStatus::InvalidInput;
-    if (m_ > 0 && !((ubA_ - lbA_).template minCoeff<Eigen::PropagateNaN>() >= 0))
-      return QpStatus::InvalidInput;
-    return QpStatus::Optimal;
+    return prepareBounds() ? QpStatus::Optimal : QpStatus::InvalidInput;
   }
 
-  // A_ = D A with D = diag(1 / |a_i|) (zero rows stay zero); bound_scale_ for scaleRowBounds().
+  // One pass over the bounds, one over the rows' bounds, after they were copied in (the rows'
+  // scales are those of the last scaleRows()): false for bounds that hold for no z. Bounds:
+  // lo <= hi, lo < +inf and hi > -inf all hold iff hi - lo >= 0 (false for a NaN and for equal
+  // infinite bounds; hi - lo is -inf for lo = +inf or hi = -inf). The pass also scales the rows'
+  // bounds to the rows of A_ (bound_scale_), sets the violation thresholds
+  // lo - tol max(1, |lo|) and hi + tol max(1, |hi|) (infinite bounds give infinite thresholds)
+  // and the extremes that sanitiseWorkingSet() and run() test. On packets, without branches:
+  // two passes where there were eleven (docs/qp.md, session 17).
+  bool prepareBounds() noexcept {
+    const Scalar tol = Scalar(settings_.feasibility_tol);
+    BoundsPass vars, rows;
+    boundsPass(n_, lb_.data(), ub_.data(), nullptr, lo_thr_.data(), hi_thr_.data(), tol, vars);
+    boundsPass(m_, lbA_.data(), ubA_.data(), bound_scale_.data(), lo_thr_.data() + n_,
+               hi_thr_.data() + n_, tol, rows);
+    bound_gap_ = vars.gap;
+    row_lo_max_ = rows.lo_max;
+    row_hi_min_ = rows.hi_min;
+    rows_tight_ = !(rows.gap_scaled > 0);  // also true for a NaN (inf - inf after the scaling)
+    return vars.ok && rows.ok;
+  }
+  struct BoundsPass {
+    bool ok = true;     // hi - lo >= 0 everywhere (before the scaling)
+    Scalar gap = kInf;  // min(hi - lo) before the scaling
+    Scalar gap_scaled = kInf, lo_max = -kInf, hi_min = kInf;  // after it
+  };
+  // The pass of prepareBounds() over count bounds lo, hi (scaled in place by scale, if given).
+  static void boundsPass(int count, Scalar* lo, Scalar* hi, const Scalar* scale, Scalar* lt,
+                         Scalar* ht, Scalar tol, BoundsPass& out) noexcept {
+    int i = 0;
+    if constexpr (std::is_same_v<Scalar, double>) {
+      using namespace Eigen::internal;
+      using Pk = pnmpc::detail::kernel::Packet;
+      constexpr int kP = pnmpc::detail::kernel::kP;
+      const Pk one = pset1<Pk>(1.0), zero = pset1<Pk>(0.0), ptol = pset1<Pk>(tol);
+      Pk ok = one, gap = pset1<Pk>(kInf), gap_s = gap, lo_max = pset1<Pk>(-kInf), hi_min = gap;
+      Pk gap_nan = one;  // 0 once a scaled gap is NaN
+      for (; i + kP <= count; i += kP) {
+        Pk l = ploadu<Pk>(lo + i), u = ploadu<Pk>(hi + i);
+        const Pk d = psub(u, l);
+        ok = pmin(ok, pand(pcmp_le(zero, d), one));  // 0 for d < 0 or NaN
+        gap = pmin(gap, d);
+        if (scale != nullptr) {
+          const Pk sc = ploadu<Pk>(scale + i);
+          l = pmul(l, sc);
+          u = pmul(u, sc);
+          pstoreu(lo + i, l);
+          pstoreu(hi + i, u);
+        }
+        pstoreu(lt + i, psub(l, pmul(ptol, pmax(pabs(l), one))));
+        pstoreu(ht + i, padd(u, pmul(ptol, pmax(pabs(u), one))));
+        const Pk ds = psub(u, l);
+        gap_nan = pmin(gap_nan, pand(pcmp_eq(ds, ds), one));
+        gap_s = pmin(gap_s, ds);
+        lo_max = pmax(lo_max, l);
+        hi_min = pmin(hi_min, u);
+      }
+      out.ok = predux_min(ok) == 1.0;
+      out.gap = predux_min(gap);
+      out.gap_scaled = predux_min(gap_nan) == 1.0 ? predux_min(gap_s) : Scalar(NAN);
+      out.lo_max = predux_max(lo_max);
+      out.hi_min = predux_min(hi_min);
+    }
+    for (; i < count; ++i) {
+      Scalar l = lo[i], u = hi[i];
+      const Scalar d = u - l;
+      out.ok = out.ok && d >= Scalar(0);
+      out.gap = std::min(out.gap, d);
+      if (scale != nullptr) {
+        l *= scale[i];
+        u *= scale[i];
+        lo[i] = l;
+        hi[i] = u;
+      }
+      lt[i] = l - tol * std::max(std::abs(l), Scalar(1));
+      ht[i] = u + tol * std::max(std::abs(u), Scalar(1));
+      const Scalar ds = u - l;
+      out.gap_scaled = ds == ds ? std::min(out.gap_scaled, ds) : Scalar(NAN);
+      out.lo_max = std::max(out.lo_max, l);
+      out.hi_min = std::min(out.hi_min, u);
+    }
+  }
+
+  // A_ = D A with D = diag(1 / |a_i|) (zero rows stay zero); bound_scale_ for prepareBounds().
   // Returns false when A has a non-finite entry. A row-major A with direct access (the
   // condensing's) is read once: the group lengths of findRowLengths are found on A itself first,
   // then only the columns before them are normed and copied, and of A_'s columns beyond them
@@ -809,13 +922,6 @@ class ActiveSetQp {
     setPrefixRows(area);
   }
 
-  // The row bounds in the scaling of A_ (zero rows keep theirs: bound_scale_ = 1).
-  void scaleRowBounds() noexcept {
-    if (m_ == 0) return;
-    lbA_.array() *= bound_scale_.array();
-    ubA_.array() *= bound_scale_.array();
-  }
-
   // ---- factorisation of H -------------------------------------------------------------------
   QpStatus factorise() noexcept;
 
@@ -1017,6 +1123,7 @@ class ActiveSetQp {
   // with_az = false leaves A z stale (az_stale_) for callers that only need z and u.
   void computePoint(bool with_az = true) noexcept {
     workingSetSolve(h_eff_, true, z_, u_);
+    z_pre_ = w_;
     az_stale_ = true;
     if (delta_ > 0) {
       updateAz();
@@ -1035,6 +1142,7 @@ class ActiveSetQp {
       }
       workingSetSolve(res_, false, dz_, du_);
       z_ += dz_;
+      z_pre_ += w_;
       if (q_ > 0) u_.head(q_) += du_.head(q_);
       az_stale_ = true;
     }
@@ -1216,18 +1324,6 @@ class ActiveSetQp {
     return true;
   }
 
-  // Violation thresholds lo - tol max(1, |lo|) and hi + tol max(1, |hi|), per bound then row
-  // (infinite bounds give infinite thresholds).
-  void prepareThresholds() noexcept {
-    const Scalar tol = Scalar(settings_.feasibility_tol);
-    lo_thr_.head(n_) = lb_.array() - tol * lb_.array().abs().max(Scalar(1));
-    hi_thr_.head(n_) = ub_.array() + tol * ub_.array().abs().max(Scalar(1));
-    if (m_ > 0) {
-      lo_thr_.tail(m_) = lbA_.array() - tol * lbA_.array().abs().max(Scalar(1));
-      hi_thr_.tail(m_) = ubA_.array() + tol * ubA_.array().abs().max(Scalar(1));
-    }
-  }
-
   // Checks the infeasibility certificate n_p = N r (r_k <= 0 on inequalities), b_p > r'b_W:
   // 1 = proven infeasible, 0 = p is implied by the working set (gap within tolerance),
   // -1 = the combination does not reproduce n_p (numerical breakdown).
@@ -1317,6 +1413,7 @@ class ActiveSetQp {
         s_ = w_;
         solveLt(s_);  // s = F^-T w
         z_ += t * s_;
+        z_pre_ += t * w_;
         if (q_ > 0) u_.head(q_) -= t * r_.head(q_);
         up += t;
         if (t2 <= t1) {
@@ -1411,11 +1508,23 @@ class ActiveSetQp {
         yb_(c) += y;
       } else {
         yc_(c - n_) += y;
+        // tmp_ += y a_c over the row's group length: a plain loop, which vectorises without
+        // the set-up of a dynamic-size Eigen expression per entry
         const int len = group_len_((c - n_) / 4);
-        tmp_.head(len).noalias() += y * rowOf(c - n_, len).transpose();
+        const Scalar* a = rowData() + static_cast<long>(c - n_) * rowStride();
+        Scalar* t = tmp_.data();
+        for (int j = 0; j < len; ++j) t[j] += y * a[j];
       }
     }
-    tmp2_.noalias() = H_ * z_;
+    // H z through the factor, which reads half the bytes of H: z = P L^-T z_pre_, so
+    // H z = P L L' P z = P L z_pre_ (- delta z when H was regularised). It differs from the
+    // product with H by the backward errors of the Cholesky factor and of the L^-T solves,
+    // both below (n + 1) eps |L| |L'| |z| <= (n + 1) eps n max(H_jj) |z|_inf (~7e-13 relative
+    // for n = 80), six orders below optimality_tol; QpRandom.StationarityThroughTheFactor...
+    // checks it against H.
+    detail::lowerProduct(n_, L_.data(), int(L_.outerStride()), z_pre_.data(), res_.data());
+    tmp2_ = res_.reverse();
+    if (delta_ > 0) tmp2_ -= delta_ * z_;
     const Scalar obj = Scalar(0.5) * z_.dot(tmp2_) + h_.dot(z_);
     const Scalar ref = std::max(
         {Scalar(1), tmp2_.template lpNorm<Eigen::Infinity>(), h_.template lpNorm<Eigen::Infinity>(),
@@ -1480,6 +1589,8 @@ class ActiveSetQp {
   bool dual_feasible_ = true;  // false: dropNegativeMultipliers stopped at the iteration cap
   int zero_rows_ = 0;
   Scalar bound_gap_ = 0;  // min(ub - lb) of the last loadVectors(): 0 when a bound is an equality
+  Scalar row_lo_max_ = 0, row_hi_min_ = 0;  // max(lbA_), min(ubA_) (scaled), prepareBounds()
+  bool rows_tight_ = false;                 // some scaled ubA_ - lbA_ is not > 0
   Scalar delta_ = 0;
   Clock::time_point start_{};
   QpInfo info_;
@@ -1506,8 +1617,10 @@ class ActiveSetQp {
   bool prefix_rows_ = false;             // A_ z over the row prefixes (rowPrefixProduct)
   RowVector row_scale_, lbA_, ubA_, Az_, yc_;
   RowVector bound_scale_;  // row_scale_ with 1 for zero rows: the factor of the row bounds
-  ConstraintVector lo_thr_, hi_thr_;  // see prepareThresholds()
+  ConstraintVector lo_thr_, hi_thr_;  // see prepareBounds()
   Vector h_, h_eff_, lb_, ub_, z_, z_prev_, yb_, v_, w_, s_, d1_, r_, u_, tmp_, tmp2_;
+  // z = P L^-T z_pre_, kept with z_: H z = P L z_pre_ (computeOutputs)
+  Vector z_pre_;
   Vector res_, dz_, du_;  // iterative refinement
   Scalar v_norm2_ = 0;
   IntVector active_;
@@ -1576,8 +1689,8 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
   };
   // Most entries are inactive and stay so: only a zero row or lo = hi changes them. Entries are
   // screened eight at a time by a branch-free flag mask; without equalities and zero rows only
-  // the working set's own codes are screened (the bounds' gap is loadVectors'; the rows' is taken
-  // again here, after the scaling, which may round two close bounds to one value). With a branch
+  // the working set's own codes are screened (the gaps are prepareBounds', the rows' after the
+  // scaling, which may round two close bounds to one value). With a branch
   // per entry, mispredicted at every scattered working-set entry, this took 7.0 % of the ts2ms hot
   // solves' time (perf, Zen 2); screened, 3.6 %.
   auto screen = [&](int first, int count, auto&& flagged) {
@@ -1593,10 +1706,23 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
     for (; j < count; ++j)
       if (flagged(first + j)) visit(first + j);
   };
-  const bool plain = zero_rows_ == 0 && bound_gap_ > 0 && (m_ == 0 || (ubA_ - lbA_).minCoeff() > 0);
+  const bool plain = zero_rows_ == 0 && bound_gap_ > 0 && !rows_tight_;
   if (plain) {
+    // Only the working set's entries: eight codes at a time, skipped when all are inactive
+    // (kInactive is 0; an OR of the eight, which vectorises, where the flag mask took a compare
+    // and a shift per entry).
     const int* ws = ws_.data();
-    screen(0, n_ + m_, [ws](int c) { return ws[c] != kInactive; });
+    const int total = n_ + m_;
+    int j = 0;
+    for (; j + 8 <= total; j += 8) {
+      int any = 0;
+      for (int k = 0; k < 8; ++k) any |= ws[j + k];
+      if (any == 0) continue;
+      for (int k = 0; k < 8; ++k)
+        if (ws[j + k] != kInactive) visit(j + k);
+    }
+    for (; j < total; ++j)
+      if (ws[j] != kInactive) visit(j);
   } else {
     screen(0, n_, [&](int c) { return (int(ws_(c) != kInactive) | int(lb_(c) == ub_(c))) != 0; });
     screen(n_, m_, [&](int c) {
@@ -1615,8 +1741,9 @@ QpStatus ActiveSetQp<NV, NC, Scalar>::run(bool reuse_factor) noexcept {
   // became -inf or +inf on its relaxed side holds for every representable z and stays free.)
   // (A zero row keeps its bounds unscaled, which loadVectors checked: never +inf / -inf. The
   // bounds hold no NaN: vectorised reductions instead of a branch per row.)
-  if (m_ > 0 && (lbA_.maxCoeff() == kInf || ubA_.minCoeff() == -kInf)) {
+  if (m_ > 0 && (row_lo_max_ == kInf || row_hi_min_ == -kInf)) {
     z_.setZero();
+    z_pre_.setZero();
     return QpStatus::Infeasible;
   }
   for (int i = 0; zero_rows_ > 0 && i < m_; ++i) {
@@ -1624,6 +1751,7 @@ QpStatus ActiveSetQp<NV, NC, Scalar>::run(bool reuse_factor) noexcept {
     const Scalar tol = Scalar(settings_.feasibility_tol);
     if (lbA_(i) > tol * tolScale(lbA_(i)) || ubA_(i) < -tol * tolScale(ubA_(i))) {
       z_.setZero();
+      z_pre_.setZero();
       return QpStatus::Infeasible;
     }
   }
