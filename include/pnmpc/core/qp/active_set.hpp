@@ -196,9 +196,36 @@ EIGEN_DONT_INLINE void solveLowerInPlaceColumns(int n, const Scalar* L, int ld, 
   }
 }
 
+// y[i, n) += (Subtract: -=) c0 x0 + c1 x1 + c2 x2 + c3 x3 over four columns c0 .. c3: packets
+// with two accumulator chains, then a scalar tail. The update of lowerProduct and
+// solveLowerInPlace below the block of four columns they have just used.
+template <bool Subtract, typename Scalar>
+inline void fourColumnUpdate(int i, int n, const Scalar* c0, const Scalar* c1, const Scalar* c2,
+                             const Scalar* c3, Scalar x0, Scalar x1, Scalar x2, Scalar x3,
+                             Scalar* y) noexcept {
+  if constexpr (std::is_same_v<Scalar, double>) {
+    using namespace Eigen::internal;
+    using Pk = pnmpc::detail::kernel::Packet;
+    constexpr int kP = pnmpc::detail::kernel::kP;
+    const Pk p0 = pset1<Pk>(x0), p1 = pset1<Pk>(x1), p2 = pset1<Pk>(x2), p3 = pset1<Pk>(x3);
+    for (; i + kP <= n; i += kP) {
+      Pk a = pmul(ploadu<Pk>(c0 + i), p0);
+      Pk b = pmul(ploadu<Pk>(c1 + i), p1);
+      a = pmadd(ploadu<Pk>(c2 + i), p2, a);
+      b = pmadd(ploadu<Pk>(c3 + i), p3, b);
+      const Pk yi = ploadu<Pk>(y + i), t = padd(a, b);
+      pstoreu(y + i, Subtract ? psub(yi, t) : padd(yi, t));
+    }
+  }
+  for (; i < n; ++i) {
+    const Scalar t = c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+    y[i] = Subtract ? y[i] - t : y[i] + t;
+  }
+}
+
 // y = L x for the leading n x n lower triangle of column-major L (leading dimension ld): four
-// columns at a time, their diagonal block by scalars, then the rows below them on packets with
-// two accumulator chains. The certificate's H z through the factor (computeOutputs): 80 x 80 in
+// columns at a time, their diagonal block by scalars, then the rows below them
+// (fourColumnUpdate). The certificate's H z through the factor (computeOutputs): 80 x 80 in
 // 720 TSC cycles, where the dense H z takes 1,300 (the triangle is half the bytes; Zen 2).
 template <typename Scalar>
 EIGEN_DONT_INLINE void lowerProduct(int n, const Scalar* L, int ld, const Scalar* x,
@@ -213,21 +240,7 @@ EIGEN_DONT_INLINE void lowerProduct(int n, const Scalar* L, int ld, const Scalar
     y[j + 1] += c0[j + 1] * x0 + c1[j + 1] * x1;
     y[j + 2] += c0[j + 2] * x0 + c1[j + 2] * x1 + c2[j + 2] * x2;
     y[j + 3] += c0[j + 3] * x0 + c1[j + 3] * x1 + c2[j + 3] * x2 + c3[j + 3] * x3;
-    int i = j + 4;
-    if constexpr (std::is_same_v<Scalar, double>) {
-      using namespace Eigen::internal;
-      using Pk = pnmpc::detail::kernel::Packet;
-      constexpr int kP = pnmpc::detail::kernel::kP;
-      const Pk p0 = pset1<Pk>(x0), p1 = pset1<Pk>(x1), p2 = pset1<Pk>(x2), p3 = pset1<Pk>(x3);
-      for (; i + kP <= n; i += kP) {
-        Pk a = pmadd(ploadu<Pk>(c0 + i), p0, ploadu<Pk>(y + i));
-        Pk b = pmul(ploadu<Pk>(c1 + i), p1);
-        a = pmadd(ploadu<Pk>(c2 + i), p2, a);
-        b = pmadd(ploadu<Pk>(c3 + i), p3, b);
-        pstoreu(y + i, padd(a, b));
-      }
-    }
-    for (; i < n; ++i) y[i] += c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+    fourColumnUpdate<false>(j + 4, n, c0, c1, c2, c3, x0, x1, x2, x3, y);
   }
   for (; j < n; ++j) {
     const Scalar* c = L + static_cast<long>(j) * ld;
@@ -235,8 +248,8 @@ EIGEN_DONT_INLINE void lowerProduct(int n, const Scalar* L, int ld, const Scalar
   }
 }
 
-// x <- L^-1 x: the above for one vector, the update of the rows below each block on packets
-// with two accumulator chains (80 x 80: 810-945 TSC cycles against 945-1,080 through the
+// x <- L^-1 x: the above for one vector, the update of the rows below each block by
+// fourColumnUpdate (80 x 80: 810-945 TSC cycles against 945-1,080 through the
 // columns' kernel; Zen 2).
 template <typename Scalar>
 EIGEN_DONT_INLINE void solveLowerInPlace(int n, const Scalar* L, int ld, const Scalar* dinv,
@@ -253,21 +266,7 @@ EIGEN_DONT_INLINE void solveLowerInPlace(int n, const Scalar* L, int ld, const S
     x[j + 1] = x1;
     x[j + 2] = x2;
     x[j + 3] = x3;
-    int i = j + 4;
-    if constexpr (std::is_same_v<Scalar, double>) {
-      using namespace Eigen::internal;
-      using Pk = pnmpc::detail::kernel::Packet;
-      constexpr int kP = pnmpc::detail::kernel::kP;
-      const Pk p0 = pset1<Pk>(x0), p1 = pset1<Pk>(x1), p2 = pset1<Pk>(x2), p3 = pset1<Pk>(x3);
-      for (; i + kP <= n; i += kP) {
-        Pk a = pmul(ploadu<Pk>(c0 + i), p0);
-        Pk b = pmul(ploadu<Pk>(c1 + i), p1);
-        a = pmadd(ploadu<Pk>(c2 + i), p2, a);
-        b = pmadd(ploadu<Pk>(c3 + i), p3, b);
-        pstoreu(x + i, psub(ploadu<Pk>(x + i), padd(a, b)));
-      }
-    }
-    for (; i < n; ++i) x[i] -= c0[i] * x0 + c1[i] * x1 + c2[i] * x2 + c3[i] * x3;
+    fourColumnUpdate<true>(j + 4, n, c0, c1, c2, c3, x0, x1, x2, x3, x);
   }
   for (; j < n; ++j) {
     const Scalar* c = L + static_cast<long>(j) * ld;
@@ -1316,7 +1315,7 @@ class ActiveSetQp {
   }
 
   // Most violated inactive constraint (relative violation); returns false if none.
-  bool mostViolated(int* c_out, int* sign_out, Scalar* viol_out) const noexcept {
+  EIGEN_DONT_INLINE bool mostViolated(int* c_out, int* sign_out, Scalar* viol_out) const noexcept {
     // Vectorised exit for the usual last call of a solve: no value beyond its threshold, in the
     // working set or not. (A NaN in z is caught by the certificate in finish().)
     Scalar beyond =
@@ -1345,17 +1344,45 @@ class ActiveSetQp {
         }
       }
     };
-    for (int j = 0; j < n_; ++j) {
+    // Only the packets with a value beyond a threshold (a few: violated entries, and working-set
+    // entries off their bounds by round-off) are looked at entry by entry.
+    scanBeyond(0, n_, z_.data(), [&](int j) {
       if (in_set_(j) == 0) consider(j, z_(j), lb_(j), ub_(j));
-    }
-    for (int i = 0; i < m_; ++i) {  // zero rows have Az = 0 against their unscaled bounds
+    });
+    scanBeyond(n_, m_, Az_.data(), [&](int i) {  // zero rows: Az = 0 against unscaled bounds
       if (in_set_(n_ + i) == 0) consider(n_ + i, Az_(i), lbA_(i), ubA_(i));
-    }
+    });
     if (best_c < 0) return false;
     *c_out = best_c;
     *sign_out = best_sign;
     *viol_out = rhsOf(best_c, best_sign) - best_sign * valueOf(best_c);
     return true;
+  }
+
+  // visit(k) for each k < count with v[k] beyond its thresholds lo_thr_, hi_thr_ (entries
+  // first + k), found two packets at a time.
+  template <typename Visit>
+  void scanBeyond(int first, int count, const Scalar* v, Visit&& visit) const noexcept {
+    const Scalar *lo = lo_thr_.data() + first, *hi = hi_thr_.data() + first;
+    int k = 0;
+    if constexpr (std::is_same_v<Scalar, double>) {
+      using namespace Eigen::internal;
+      using Pk = pnmpc::detail::kernel::Packet;
+      constexpr int kP = pnmpc::detail::kernel::kP;
+      const Pk one = pset1<Pk>(1.0);
+      for (; k + 2 * kP <= count; k += 2 * kP) {
+        const Pk x0 = ploadu<Pk>(v + k), x1 = ploadu<Pk>(v + k + kP);
+        const Pk out =
+            por(por(pcmp_lt(x0, ploadu<Pk>(lo + k)), pcmp_lt(ploadu<Pk>(hi + k), x0)),
+                por(pcmp_lt(x1, ploadu<Pk>(lo + k + kP)), pcmp_lt(ploadu<Pk>(hi + k + kP), x1)));
+        if (predux_max(pand(out, one)) > 0) {
+          for (int t = k; t < k + 2 * kP; ++t)
+            if (v[t] < lo[t] || v[t] > hi[t]) visit(t);
+        }
+      }
+    }
+    for (; k < count; ++k)
+      if (v[k] < lo[k] || v[k] > hi[k]) visit(k);
   }
 
   // Checks the infeasibility certificate n_p = N r (r_k <= 0 on inequalities), b_p > r'b_W:
