@@ -648,16 +648,14 @@ class ActiveSetQp {
     boundsPass(n_, lb_.data(), ub_.data(), nullptr, lo_thr_.data(), hi_thr_.data(), tol, vars);
     boundsPass(m_, lbA_.data(), ubA_.data(), bound_scale_.data(), lo_thr_.data() + n_,
                hi_thr_.data() + n_, tol, rows);
-    bound_gap_ = vars.gap;
     row_lo_max_ = rows.lo_max;
     row_hi_min_ = rows.hi_min;
-    rows_tight_ = !(rows.gap_scaled > 0);  // also true for a NaN (inf - inf after the scaling)
+    tight_ = !(vars.gap > 0) || !(rows.gap > 0);  // also for a NaN (inf - inf after the scaling)
     return vars.ok && rows.ok;
   }
   struct BoundsPass {
-    bool ok = true;     // hi - lo >= 0 everywhere (before the scaling)
-    Scalar gap = kInf;  // min(hi - lo) before the scaling
-    Scalar gap_scaled = kInf, lo_max = -kInf, hi_min = kInf;  // after it
+    bool ok = true;  // hi - lo >= 0 everywhere (before the scaling)
+    Scalar gap = kInf, lo_max = -kInf, hi_min = kInf;  // min(hi - lo) (NaN if one is), after it
   };
   // The pass of prepareBounds() over count bounds lo, hi (scaled in place by scale, if given).
   static void boundsPass(int count, Scalar* lo, Scalar* hi, const Scalar* scale, Scalar* lt,
@@ -668,13 +666,11 @@ class ActiveSetQp {
       using Pk = pnmpc::detail::kernel::Packet;
       constexpr int kP = pnmpc::detail::kernel::kP;
       const Pk one = pset1<Pk>(1.0), zero = pset1<Pk>(0.0), ptol = pset1<Pk>(tol);
-      Pk ok = one, gap = pset1<Pk>(kInf), gap_s = gap, lo_max = pset1<Pk>(-kInf), hi_min = gap;
+      Pk ok = one, gap = pset1<Pk>(kInf), lo_max = pset1<Pk>(-kInf), hi_min = gap;
       Pk gap_nan = one;  // 0 once a scaled gap is NaN
       for (; i + kP <= count; i += kP) {
         Pk l = ploadu<Pk>(lo + i), u = ploadu<Pk>(hi + i);
-        const Pk d = psub(u, l);
-        ok = pmin(ok, pand(pcmp_le(zero, d), one));  // 0 for d < 0 or NaN
-        gap = pmin(gap, d);
+        ok = pmin(ok, pand(pcmp_le(zero, psub(u, l)), one));  // 0 for hi - lo < 0 or NaN
         if (scale != nullptr) {
           const Pk sc = ploadu<Pk>(scale + i);
           l = pmul(l, sc);
@@ -686,21 +682,18 @@ class ActiveSetQp {
         pstoreu(ht + i, padd(u, pmul(ptol, pmax(pabs(u), one))));
         const Pk ds = psub(u, l);
         gap_nan = pmin(gap_nan, pand(pcmp_eq(ds, ds), one));
-        gap_s = pmin(gap_s, ds);
+        gap = pmin(gap, ds);
         lo_max = pmax(lo_max, l);
         hi_min = pmin(hi_min, u);
       }
       out.ok = predux_min(ok) == 1.0;
-      out.gap = predux_min(gap);
-      out.gap_scaled = predux_min(gap_nan) == 1.0 ? predux_min(gap_s) : Scalar(NAN);
+      out.gap = predux_min(gap_nan) == 1.0 ? predux_min(gap) : Scalar(NAN);
       out.lo_max = predux_max(lo_max);
       out.hi_min = predux_min(hi_min);
     }
     for (; i < count; ++i) {
       Scalar l = lo[i], u = hi[i];
-      const Scalar d = u - l;
-      out.ok = out.ok && d >= Scalar(0);
-      out.gap = std::min(out.gap, d);
+      out.ok = out.ok && u - l >= Scalar(0);
       if (scale != nullptr) {
         l *= scale[i];
         u *= scale[i];
@@ -710,7 +703,7 @@ class ActiveSetQp {
       lt[i] = l - tol * std::max(std::abs(l), Scalar(1));
       ht[i] = u + tol * std::max(std::abs(u), Scalar(1));
       const Scalar ds = u - l;
-      out.gap_scaled = ds == ds ? std::min(out.gap_scaled, ds) : Scalar(NAN);
+      out.gap = ds == ds ? std::min(out.gap, ds) : Scalar(NAN);
       out.lo_max = std::max(out.lo_max, l);
       out.hi_min = std::min(out.hi_min, u);
     }
@@ -1649,9 +1642,8 @@ class ActiveSetQp {
   bool az_stale_ = true;       // Az_ does not belong to z_
   bool dual_feasible_ = true;  // false: dropNegativeMultipliers stopped at the iteration cap
   int zero_rows_ = 0;
-  Scalar bound_gap_ = 0;  // min(ub - lb) of the last loadVectors(): 0 when a bound is an equality
   Scalar row_lo_max_ = 0, row_hi_min_ = 0;  // max(lbA_), min(ubA_) (scaled), prepareBounds()
-  bool rows_tight_ = false;                 // some scaled ubA_ - lbA_ is not > 0
+  bool tight_ = false;  // some ub - lb or (scaled) ubA_ - lbA_ is not > 0: an equality, maybe
   Scalar delta_ = 0;
   Clock::time_point start_{};
   QpInfo info_;
@@ -1767,7 +1759,7 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
     for (; j < count; ++j)
       if (flagged(first + j)) visit(first + j);
   };
-  const bool plain = zero_rows_ == 0 && bound_gap_ > 0 && !rows_tight_;
+  const bool plain = zero_rows_ == 0 && !tight_;
   if (plain) {
     // Only the working set's entries: eight codes at a time, skipped when all are inactive
     // (kInactive is 0; an OR of the eight, which vectorises, where the flag mask took a compare
@@ -1801,7 +1793,7 @@ QpStatus ActiveSetQp<NV, NC, Scalar>::run(bool reuse_factor) noexcept {
   // double): a lower bound of +inf or an upper one of -inf holds for no finite z. (One that
   // became -inf or +inf on its relaxed side holds for every representable z and stays free.)
   // (A zero row keeps its bounds unscaled, which loadVectors checked: never +inf / -inf. The
-  // bounds hold no NaN: vectorised reductions instead of a branch per row.)
+  // extremes are prepareBounds', whose bounds hold no NaN.)
   if (m_ > 0 && (row_lo_max_ == kInf || row_hi_min_ == -kInf)) {
     z_.setZero();
     z_pre_.setZero();
