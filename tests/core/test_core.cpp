@@ -442,8 +442,8 @@ TEST(CoreCondensing, ARowWhoseNormOverflowsFailsTheStep) {
 
 // The register-blocked GEMMs of core/kernels.hpp (A B, A B', -A B') against Eigen's product on
 // every path: row blocks of 2 and 1 packets (AVX-512: 3, 2, 1 and a half packet) with scalar
-// remainder rows, column blocks of 6 (AVX-512: 4) with 1-5 remainder columns, k = 0 and k up to
-// 140, leading dimensions above the row count, and both accumulate modes.
+// remainder rows, column blocks of 6 (AVX-512: 8) with 1-5 (1-7) remainder columns, k = 0 and k up
+// to 140, leading dimensions above the row count, and both accumulate modes.
 TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> dm(1, 45), dn(1, 21), dk(0, 140), pad(0, 3), coin(0, 1);

@@ -72,9 +72,24 @@ inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, d
 // columns: its 12 accumulators, the 2 packets of A and one broadcast of B stay in registers. The
 // 3 x 4 blocks used before needed all 16, and GCC then read A from memory at every FMA (16 loads
 // per 12 FMAs): on the condensing's shapes they took 1.4-2.1x as long (Zen 2, session 15).
-// AVX-512 (32 registers) keeps blocks of 3 packets by 4 columns.
+// AVX-512 (32 registers) takes blocks of 3 packets by 8 columns (24 accumulators, 3 packets of
+// A, one broadcast): per column of A, 11 loads for 24 FMAs. With the 3 x 4 blocks used before
+// (7 loads for 12 FMAs) the controllers' steps took 1.07-1.10x as long (12 columns for the blocks
+// of 2 packets and fewer were level with 8; Zen 5 class EPYC, session 18, scripts/ab.sh).
 constexpr int kRowPackets = kP <= 4 ? 2 : 3;
-constexpr int kBlockCols = kP <= 4 ? 6 : 4;
+constexpr int kBlockCols = kP <= 4 ? 6 : 8;
+
+// The last r < NC columns as one block of r columns.
+template <typename Pk, int RP, int NC, bool TransB, bool Neg>
+inline void remainderCols(int r, int k, const double* A, int lda, const double* B, int ldb,
+                          double* C, int ldc, bool accumulate) noexcept {
+  if constexpr (NC > 0) {
+    if (r == NC)
+      blockNN<Pk, RP, NC, TransB, Neg>(k, A, lda, B, ldb, C, ldc, accumulate);
+    else
+      remainderCols<Pk, RP, NC - 1, TransB, Neg>(r, k, A, lda, B, ldb, C, ldc, accumulate);
+  }
+}
 
 // RP packets Pk of rows of C, all n columns, kBlockCols at a time.
 template <int RP, typename Pk = Packet, bool TransB = false, bool Neg = false>
@@ -85,29 +100,9 @@ inline void rowBlockNN(int n, int k, const double* A, int lda, const double* B, 
   for (; j + kBlockCols <= n; j += kBlockCols)
     blockNN<Pk, RP, kBlockCols, TransB, Neg>(k, A, lda, B + j * jstep, ldb, C + j * ldc, ldc,
                                              accumulate);
-  const double* b = B + j * jstep;
-  double* c = C + j * ldc;
-  switch (n - j) {
-    case 5:
-      if constexpr (kBlockCols > 5)
-        blockNN<Pk, RP, 5, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
-      break;
-    case 4:
-      if constexpr (kBlockCols > 4)
-        blockNN<Pk, RP, 4, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
-      break;
-    case 3:
-      blockNN<Pk, RP, 3, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
-      break;
-    case 2:
-      blockNN<Pk, RP, 2, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
-      break;
-    case 1:
-      blockNN<Pk, RP, 1, TransB, Neg>(k, A, lda, b, ldb, c, ldc, accumulate);
-      break;
-    default:
-      break;
-  }
+  if (j < n)
+    remainderCols<Pk, RP, kBlockCols - 1, TransB, Neg>(n - j, k, A, lda, B + j * jstep, ldb,
+                                                       C + j * ldc, ldc, accumulate);
 }
 
 // The remaining rows [i, m) (fewer than a packet), scalar. Not inlined: inlined with the
@@ -129,7 +124,7 @@ EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int
 }  // namespace kernel
 
 // The GEMMs are register-blocked on Eigen's packets (SSE, AVX, AVX-512, NEON alike), in blocks
-// of kRowPackets (2, AVX-512: 3) or fewer packets of rows by kBlockCols (6, AVX-512: 4) or fewer
+// of kRowPackets (2, AVX-512: 3) or fewer packets of rows by kBlockCols (6, AVX-512: 8) or fewer
 // columns, then one half packet where that is smaller (AVX-512), with the remaining rows scalar. At
 // the condensing's sizes they ran 1.3-1.4x faster than Eigen's blocked GEMM with 16-32 rows and k =
 // 16-26, whose packing and edge kernels dominate there, and 1.08x with 42 rows (Zen 2, AVX2, -O3;
