@@ -265,8 +265,8 @@ TEST(QpRandom, ReferencedUnitRowsGiveTheCopyingSolversSolution) {
 // ActiveSetQp::declareRows: unit rows with prefix structure, solved by a solver that scans them
 // (reference_unit_rows), by one given their exact lengths and by one given upper bounds (n, or
 // the length rounded up to a multiple of 4), all cold: the same status and working-set size,
-// solutions within 1e-12, certified. The declaration holds for one solve only (the next one,
-// undeclared, scans and reads in place again), lengths outside [0, n] fall back to the scan,
+// solutions within 1e-12 max(1, |z|), certified. The declaration holds for one solve only (the next
+// one, undeclared, scans and reads in place again), lengths outside [0, n] fall back to the scan,
 // and a NaN in a declared row is never Optimal.
 TEST(QpRandom, DeclaredRowsGiveTheScannedSolution) {
   std::mt19937 rng(20261220);
@@ -303,25 +303,28 @@ TEST(QpRandom, DeclaredRowsGiveTheScannedSolution) {
     const QpStatus st_up = up.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA);
     rd.declareRows(rounded.data());
     const QpStatus st_rd = rd.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA);
+    // Declared lengths change where the F^-1 a solves start (and so their rounding): the
+    // solutions agree to round-off relative to |z| (absolute 1e-12 failed once at -O1, problem
+    // 105: 1.03e-12).
+    const double tol = 1e-12 * std::max(1.0, scan.primal().lpNorm<Eigen::Infinity>());
     double d = 0.0;
     for (const ActiveSetQp<>* o : {&ex, &up, &rd})
       d = std::max(d, (o->primal() - scan.primal()).lpNorm<Eigen::Infinity>());
     worst = std::max(worst, d);
-    bool ok = st == QpStatus::Optimal && st_ex == st && st_up == st && st_rd == st && d < 1e-12 &&
+    bool ok = st == QpStatus::Optimal && st_ex == st && st_up == st && st_rd == st && d < tol &&
               ex.info().working_set_size == scan.info().working_set_size &&
               up.info().working_set_size == scan.info().working_set_size &&
               ex.info().rows_referenced && up.info().rows_referenced &&
               test::independentKkt(q, ex) < 1e-8 && test::independentKkt(q, up) < 1e-8;
     // One solve only: the next one scans (and still reads the unit rows in place).
     ok = ok && ex.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA) == st &&
-         ex.info().rows_referenced &&
-         (ex.primal() - scan.primal()).lpNorm<Eigen::Infinity>() < 1e-12;
+         ex.info().rows_referenced && (ex.primal() - scan.primal()).lpNorm<Eigen::Infinity>() < tol;
     // A length outside [0, n]: the declaration is ignored, A scanned.
     std::vector<int> bad = exact;
     bad[std::uniform_int_distribution<int>(0, m - 1)(rng)] = t % 2 == 0 ? -1 : n + 1;
     ex.declareRows(bad.data());
     ok = ok && ex.solve(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA) == st &&
-         (ex.primal() - scan.primal()).lpNorm<Eigen::Infinity>() < 1e-12;
+         (ex.primal() - scan.primal()).lpNorm<Eigen::Infinity>() < tol;
     // A NaN inside a declared row's length: not Optimal.
     int row = -1;
     for (int i = 0; i < m && row < 0; ++i)
@@ -339,7 +342,8 @@ TEST(QpRandom, DeclaredRowsGiveTheScannedSolution) {
       if (failures < 10)
         ADD_FAILURE() << "problem " << t << " n=" << n << " m=" << m << " status " << toString(st)
                       << " / " << toString(st_ex) << " / " << toString(st_up) << " / "
-                      << toString(st_rd) << " |dz| " << d;
+                      << toString(st_rd) << " |dz| " << d << " |z| "
+                      << scan.primal().lpNorm<Eigen::Infinity>();
       ++failures;
     }
   }
