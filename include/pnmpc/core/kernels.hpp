@@ -79,7 +79,7 @@ inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, d
 constexpr int kRowPackets = kP <= 4 ? 2 : 3;
 constexpr int kBlockCols = kP <= 4 ? 6 : 8;
 
-// The last r < NC columns as one block of r columns.
+// The r remaining columns (1 <= r <= NC) as one block of r columns.
 template <typename Pk, int RP, int NC, bool TransB, bool Neg>
 inline void remainderCols(int r, int k, const double* A, int lda, const double* B, int ldb,
                           double* C, int ldc, bool accumulate) noexcept {
