@@ -427,6 +427,10 @@ class ActiveSetQp {
   using SquareMatrix = typename detail::MatrixStorage<Scalar, NV, NV, Eigen::ColMajor>::type;
   using RowMatrix = typename detail::MatrixStorage<Scalar, NC, NV, Eigen::RowMajor>::type;
   using CacheMatrix = typename detail::MatrixStorage<Scalar, NV, NC, Eigen::ColMajor>::type;
+  /// Normals projected together by rebuild() (one AVX-512 packet of rows, two AVX2 ones).
+  static constexpr int kRebuildBlock = 8;
+  using BlockMatrix =
+      typename detail::MatrixStorage<Scalar, kRebuildBlock, NV, Eigen::ColMajor>::type;
 
   /// Working-set codes, per bound then per row.
   static constexpr int kLower = -1, kInactive = 0, kUpper = 1, kEquality = 2;
@@ -457,6 +461,9 @@ class ActiveSetQp {
     row_cached_.setZero(m);
     batch_.setZero(m);
     batch_first_.setZero(m);
+    Vt_.setZero(kRebuildBlock, n);
+    Dt_.setZero(kRebuildBlock, n);
+    D2t_.setZero(kRebuildBlock, n);
     order_.setZero(n + m);
     h_.setZero(n);
     h_eff_.setZero(n);
@@ -1232,15 +1239,25 @@ class ActiveSetQp {
       return sa != sb ? sa > sb : a < b;
     });
     for (int pass = 0; pass < 2; ++pass) {
+      int block[kRebuildBlock], signs[kRebuildBlock], b = 0;
       for (int e = 0; e < total; ++e) {
         const int c = order_(e);
         const int code = ws_(c);
         if (code == kInactive || (pass == 0) != (code == kEquality)) continue;
+        const int sign = code == kUpper ? -1 : 1;
+        if constexpr (std::is_same_v<Scalar, double>) {
+          block[b] = c;
+          signs[b] = sign;
+          if (++b == kRebuildBlock) {
+            rebuildBlock(block, signs, b);
+            b = 0;
+          }
+          continue;
+        }
         if (q_ >= n_) {
           ws_(c) = code == kEquality ? kEquality : kInactive;
           continue;
         }
-        const int sign = code == kUpper ? -1 : 1;
         transformNormal(c, sign);
         const Scalar wn2 = project();
         if (dependent(wn2)) {
@@ -1249,8 +1266,92 @@ class ActiveSetQp {
         }
         appendConstraint(c, sign, wn2, Scalar(0));
       }
+      if (b > 0) rebuildBlock(block, signs, b);
     }
     qr_valid_ = true;
+  }
+
+  // rebuild()'s Gram-Schmidt on b <= kRebuildBlock normals of the working set at once (double
+  // only), in their order: their projections against the columns Q1 had before them are two
+  // classical passes as GEMMs on the block (the normals as the rows of Vt_, b x n), each reading
+  // Q1 once for the b normals instead of once per normal and pass. Then, one normal at a time,
+  // the projection against the columns appended from the same block (a second pass when |w|
+  // halved, as in project()), the dependency test and the append, as one project() would do.
+  // The same factorisation up to round-off; the second pass against the earlier columns is taken
+  // for the whole block when one of its normals needs it.
+  void rebuildBlock(const int* cs, const int* signs, int b) noexcept {
+    if constexpr (std::is_same_v<Scalar, double>) rebuildBlockDouble(cs, signs, b);
+  }
+  void rebuildBlockDouble(const int* cs, const int* signs, int b) noexcept {
+    constexpr int kB = kRebuildBlock;
+    const int q0 = q_, ldq = int(Q_.outerStride());
+    int vmin = n_;
+    for (int j = 0; j < kB; ++j) {
+      if (j < b) {
+        transformNormal(cs[j], signs[j]);
+        block_start_[j] = v_start_;
+        block_norm2_[j] = v_.squaredNorm();
+        vmin = std::min(vmin, v_start_);
+        for (int i = 0; i < n_; ++i) Vt_(j, i) = v_(i);
+      } else {
+        for (int i = 0; i < n_; ++i) Vt_(j, i) = Scalar(0);
+      }
+    }
+    const int qs = q_start_, nq = n_ - qs;
+    bool second = false;  // the second pass against Q1, when one of the b normals needs it
+    if (q0 > 0) {
+      // Dt = V' Q1 over the rows where both can be nonzero; V' -= Dt Q1'; then once more when
+      // one of them lost more than half its norm (as in project()).
+      const int lo = std::max(vmin, qs);
+      pnmpc::detail::gemmNN(kB, q0, n_ - lo, Vt_.data() + long(lo) * kB, kB, Q_.data() + lo, ldq,
+                            Dt_.data(), kB, false);
+      pnmpc::detail::gemmNTSub(kB, nq, q0, Dt_.data(), kB, Q_.data() + qs, ldq,
+                               Vt_.data() + long(qs) * kB, kB);
+      for (int j = 0; j < b; ++j) {
+        Scalar wn2 = 0;
+        for (int i = qs < vmin ? qs : vmin; i < n_; ++i) wn2 += Vt_(j, i) * Vt_(j, i);
+        second = second || wn2 < Scalar(kReorthogonalise * kReorthogonalise) * block_norm2_[j];
+      }
+      if (second) {
+        pnmpc::detail::gemmNN(kB, q0, nq, Vt_.data() + long(qs) * kB, kB, Q_.data() + qs, ldq,
+                              D2t_.data(), kB, false);
+        pnmpc::detail::gemmNTSub(kB, nq, q0, D2t_.data(), kB, Q_.data() + qs, ldq,
+                                 Vt_.data() + long(qs) * kB, kB);
+      }
+    }
+    for (int j = 0; j < b; ++j) {
+      const int c = cs[j];
+      const int code = ws_(c);
+      if (q_ >= n_) {
+        ws_(c) = code == kEquality ? kEquality : kInactive;
+        continue;
+      }
+      for (int i = 0; i < n_; ++i) w_(i) = Vt_(j, i);
+      for (int k = 0; k < q0; ++k) d1_(k) = second ? Dt_(j, k) + D2t_(j, k) : Dt_(j, k);
+      v_norm2_ = block_norm2_[j];
+      w_start_ = std::min(block_start_[j], q_start_);
+      Scalar wn2 = w_.squaredNorm();
+      const int nb = q_ - q0;
+      if (nb > 0) {
+        const int rs = q_start_, nr = n_ - rs;
+        auto Qb = Q_.block(rs, q0, nr, nb);
+        d1_.segment(q0, nb).noalias() = Qb.transpose() * w_.segment(rs, nr);
+        w_.segment(rs, nr).noalias() -= Qb * d1_.segment(q0, nb);
+        const Scalar before = wn2;
+        wn2 = w_.squaredNorm();
+        if (wn2 < Scalar(kReorthogonalise * kReorthogonalise) * before) {
+          tmp2_.head(nb).noalias() = Qb.transpose() * w_.segment(rs, nr);
+          w_.segment(rs, nr).noalias() -= Qb * tmp2_.head(nb);
+          d1_.segment(q0, nb) += tmp2_.head(nb);
+          wn2 = w_.squaredNorm();
+        }
+      }
+      if (dependent(wn2)) {
+        if (code != kEquality) ws_(c) = kInactive;
+        continue;
+      }
+      appendConstraint(c, signs[j], wn2, Scalar(0));
+    }
   }
 
   void syncWorkingSetCodes() noexcept {
@@ -1656,14 +1757,17 @@ class ActiveSetQp {
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: F^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
-  Eigen::Matrix<int, NC, 1> batch_;        // rows transformed together in rebuild()
-  Eigen::Matrix<int, NC, 1> batch_first_;  // their normalStart()
-  WorkingSet order_;                       // rebuild()'s order of the working set
-  int v_start_ = 0, w_start_ = 0;          // v_, w_ are zero above these entries
-  int q_start_ = 0;                        // the columns of Q1 are zero above this entry
-  Eigen::Matrix<int, NC, 1> copy_len_;     // rows 4g .. 4g + 3 of the copy A_ are zero from here
-  const Scalar* a_ref_ = nullptr;          // the caller's rows when referenced (rowData())
-  const int* declared_len_ = nullptr;      // declareRows() for the next solve()
+  Eigen::Matrix<int, NC, 1> batch_;         // rows transformed together in rebuild()
+  Eigen::Matrix<int, NC, 1> batch_first_;   // their normalStart()
+  WorkingSet order_;                        // rebuild()'s order of the working set
+  int v_start_ = 0, w_start_ = 0;           // v_, w_ are zero above these entries
+  BlockMatrix Vt_, Dt_, D2t_;               // rebuildBlock(): normals, Q1 coefficients (rows)
+  int block_start_[kRebuildBlock] = {};     // their normalStart()
+  Scalar block_norm2_[kRebuildBlock] = {};  // their |v|^2
+  int q_start_ = 0;                         // the columns of Q1 are zero above this entry
+  Eigen::Matrix<int, NC, 1> copy_len_;      // rows 4g .. 4g + 3 of the copy A_ are zero from here
+  const Scalar* a_ref_ = nullptr;           // the caller's rows when referenced (rowData())
+  const int* declared_len_ = nullptr;       // declareRows() for the next solve()
   long a_ref_ld_ = 0;
   Eigen::Matrix<int, NC, 1> group_len_;  // rows 4g .. 4g + 3 of A_ are zero from this column
                                          // on (entries g <= (m - 1) / 4; see findRowLengths)
