@@ -1307,11 +1307,31 @@ class ActiveSetQp {
                             Dt_.data(), kB, false);
       pnmpc::detail::gemmNTSub(kB, nq, q0, Dt_.data(), kB, Q_.data() + qs, ldq,
                                Vt_.data() + long(qs) * kB, kB);
-      for (int j = 0; j < b; ++j) {
-        Scalar wn2 = 0;
-        for (int i = qs < vmin ? qs : vmin; i < n_; ++i) wn2 += Vt_(j, i) * Vt_(j, i);
-        second = second || wn2 < Scalar(kReorthogonalise * kReorthogonalise) * block_norm2_[j];
-      }
+      // |w_j|^2 of all rows at once: entry i of the kB rows is one packet (or two) of Vt_,
+      // with two accumulators for the even and the odd i (each chain half as long).
+      using namespace Eigen::internal;
+      using Pk = pnmpc::detail::kernel::Packet;
+      constexpr int kS = pnmpc::detail::kernel::kP, kNp = kB / kS;
+      static_assert(kB % kS == 0, "a block of normals is whole packets");
+      Pk even[kNp], odd[kNp];
+      for (int p = 0; p < kNp; ++p) even[p] = odd[p] = pset1<Pk>(0.0);
+      int i = std::min(qs, vmin);
+      for (; i + 2 <= n_; i += 2)
+        for (int p = 0; p < kNp; ++p) {
+          const Pk x = ploadu<Pk>(Vt_.data() + long(i) * kB + p * kS);
+          const Pk y = ploadu<Pk>(Vt_.data() + long(i + 1) * kB + p * kS);
+          even[p] = pmadd(x, x, even[p]);
+          odd[p] = pmadd(y, y, odd[p]);
+        }
+      if (i < n_)
+        for (int p = 0; p < kNp; ++p) {
+          const Pk x = ploadu<Pk>(Vt_.data() + long(i) * kB + p * kS);
+          even[p] = pmadd(x, x, even[p]);
+        }
+      double wn2[kB];
+      for (int p = 0; p < kNp; ++p) pstoreu(wn2 + p * kS, padd(even[p], odd[p]));
+      for (int j = 0; j < b; ++j)
+        second = second || wn2[j] < Scalar(kReorthogonalise * kReorthogonalise) * block_norm2_[j];
       if (second) {
         pnmpc::detail::gemmNN(kB, q0, nq, Vt_.data() + long(qs) * kB, kB, Q_.data() + qs, ldq,
                               D2t_.data(), kB, false);
