@@ -427,8 +427,12 @@ class ActiveSetQp {
   using SquareMatrix = typename detail::MatrixStorage<Scalar, NV, NV, Eigen::ColMajor>::type;
   using RowMatrix = typename detail::MatrixStorage<Scalar, NC, NV, Eigen::RowMajor>::type;
   using CacheMatrix = typename detail::MatrixStorage<Scalar, NV, NC, Eigen::ColMajor>::type;
-  /// Normals projected together by rebuild() (one AVX-512 packet of rows, two AVX2 ones).
+  /// Normals projected together by rebuild(): one packet of rows, in blocks only with 8-double
+  /// (AVX-512) packets. With AVX2 packets the blocks made the quad's step 1.06x longer (and
+  /// session 12's 1.04-1.06x on the Zen 2): there rebuild() projects one normal at a time.
   static constexpr int kRebuildBlock = 8;
+  static constexpr bool kBlockRebuild =
+      std::is_same_v<Scalar, double> && pnmpc::detail::kernel::kP == kRebuildBlock;
   using BlockMatrix =
       typename detail::MatrixStorage<Scalar, kRebuildBlock, NV, Eigen::ColMajor>::type;
 
@@ -1245,7 +1249,7 @@ class ActiveSetQp {
         const int code = ws_(c);
         if (code == kInactive || (pass == 0) != (code == kEquality)) continue;
         const int sign = code == kUpper ? -1 : 1;
-        if constexpr (std::is_same_v<Scalar, double>) {
+        if constexpr (kBlockRebuild) {
           block[b] = c;
           signs[b] = sign;
           if (++b == kRebuildBlock) {
@@ -1271,8 +1275,8 @@ class ActiveSetQp {
     qr_valid_ = true;
   }
 
-  // rebuild()'s Gram-Schmidt on b <= kRebuildBlock normals of the working set at once (double
-  // only), in their order: their projections against the columns Q1 had before them are two
+  // rebuild()'s Gram-Schmidt on b <= kRebuildBlock normals of the working set at once (double,
+  // AVX-512), in their order: their projections against the columns Q1 had before them are two
   // classical passes as GEMMs on the block (the normals as the rows of Vt_, b x n), each reading
   // Q1 once for the b normals instead of once per normal and pass. Then, one normal at a time,
   // the projection against the columns appended from the same block (a second pass when |w|
@@ -1280,7 +1284,7 @@ class ActiveSetQp {
   // The same factorisation up to round-off; the second pass against the earlier columns is taken
   // for the whole block when one of its normals needs it.
   void rebuildBlock(const int* cs, const int* signs, int b) noexcept {
-    if constexpr (std::is_same_v<Scalar, double>) rebuildBlockDouble(cs, signs, b);
+    if constexpr (kBlockRebuild) rebuildBlockDouble(cs, signs, b);
   }
   void rebuildBlockDouble(const int* cs, const int* signs, int b) noexcept {
     constexpr int kB = kRebuildBlock;
