@@ -26,6 +26,16 @@ typename Gtmr<N>::Input randomInput(std::mt19937& rng) {
   return in;
 }
 
+/// p with a full inertia (its diagonal kept, products of inertia added; still positive
+/// definite): the dynamics' Jacobians are written entry by entry and must hold for all of J.
+inline GtmrParameters withFullInertia(GtmrParameters p) {
+  Eigen::Matrix3d c;
+  c << 0.0, 0.07, -0.13, 0.07, 0.0, 0.05, -0.13, 0.05, 0.0;
+  const Eigen::Vector3d s = p.inertia.diagonal().cwiseSqrt();
+  p.inertia += c.cwiseProduct(s * s.transpose());
+  return p;
+}
+
 /// max |a - b| / max(1, max |b|)
 template <class A, class B>
 double relativeError(const A& a, const B& b) {

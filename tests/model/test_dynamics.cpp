@@ -40,6 +40,8 @@ void checkAccelerationJacobians(const GtmrParameters& p, unsigned seed) {
 TEST(Dynamics, AccelerationJacobiansMatchCentralDifferences) {
   checkAccelerationJacobians<4>(presets::quadrotorX(), 1);
   checkAccelerationJacobians<6>(presets::tiltedHexarotor(), 2);
+  checkAccelerationJacobians<4>(test::withFullInertia(presets::quadrotorX()), 5);
+  checkAccelerationJacobians<6>(test::withFullInertia(presets::tiltedHexarotor()), 6);
 }
 
 template <int N>
@@ -79,6 +81,8 @@ void checkEmbeddingJacobian(const GtmrParameters& p, unsigned seed) {
 TEST(Dynamics, EmbeddingJacobiansMatchCentralDifferences) {
   checkEmbeddingJacobian<4>(presets::quadrotorX(), 3);
   checkEmbeddingJacobian<6>(presets::tiltedHexarotor(), 4);
+  checkEmbeddingJacobian<4>(test::withFullInertia(presets::quadrotorX()), 7);
+  checkEmbeddingJacobian<6>(test::withFullInertia(presets::tiltedHexarotor()), 8);
 }
 
 // The body-frame kinematics q_dot = 1/2 q ⊗ [0; omega]: over a short time the integrated

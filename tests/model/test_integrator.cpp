@@ -61,11 +61,13 @@ void checkSensitivities(const GtmrParameters& p, int substeps, unsigned seed) {
 TEST(Rk4, SensitivitiesMatchCentralDifferencesQuad) {
   checkSensitivities<4>(presets::quadrotorX(), 1, 11);
   checkSensitivities<4>(presets::quadrotorX(), 3, 12);
+  checkSensitivities<4>(test::withFullInertia(presets::quadrotorX()), 1, 15);
 }
 
 TEST(Rk4, SensitivitiesMatchCentralDifferencesHexa) {
   checkSensitivities<6>(presets::tiltedHexarotor(), 1, 13);
   checkSensitivities<6>(presets::tiltedHexarotor(), 2, 14);
+  checkSensitivities<6>(test::withFullInertia(presets::tiltedHexarotor()), 1, 16);
 }
 
 // A tumbling flight: asymmetric inertia, uneven thrusts and thrust rates, large body rates.

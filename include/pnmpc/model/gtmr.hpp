@@ -54,9 +54,10 @@ class Gtmr {
   // gamma rows are [0 0 0 0 I t I]; tau is a clock row (every entry equals t, its rate is 1).
   // Row-major: the structured products in sensitivityRate act on contiguous row blocks.
   static constexpr int kSRows = 14, kSCols = 6 + 2 * NumRotors;
+  static constexpr int kSPad = (kSCols + 7) / 8 * 8;
   static constexpr int kSth = 0, kSw = 3, kSg = 6, kSu = 6 + NumRotors;  // reduced columns
   static constexpr int kT = 13;                                          // clock row
-  using Sensitivity = Eigen::Matrix<double, kSRows, kSCols, Eigen::RowMajor>;
+  using Sensitivity = Eigen::Matrix<double, kSRows, kSPad, Eigen::RowMajor>;
   using RowJacobian = Eigen::Matrix<double, 3, kNdx>;
 
   /// Invariant: parameters validated; G_f, G_tau, J^-1 and J^-1 G_tau cached from them.
@@ -147,19 +148,32 @@ class Gtmr {
     xdot.template segment<3>(kW) = t.wd;
     xdot.template segment<NumRotors>(kG) = u;
     const double tau = S(kT, 0);
+    // Row operations on whole (padded) rows of S: each K row is a short sum of S rows.
     // p_dot = v
     K.template middleRows<3>(kP) = S.template middleRows<3>(kV);
     // q_dot = 1/2 Omega(w) q + 1/2 Xi(q) w
-    K.template middleRows<4>(kQ).noalias() = t.dq_dq * S.template middleRows<4>(kQ);
-    K.template middleRows<4>(kQ).noalias() += t.dq_dw * S.template middleRows<3>(kW);
+    const auto& A = t.dq_dq;
+    const auto& Bw = t.dq_dw;
+    for (int i = 0; i < 4; ++i) {
+      K.row(kQ + i) = A(i, (i + 1) & 3) * S.row(kQ + ((i + 1) & 3)) +
+                      A(i, (i + 2) & 3) * S.row(kQ + ((i + 2) & 3)) +
+                      A(i, (i + 3) & 3) * S.row(kQ + ((i + 3) & 3)) + Bw(i, 0) * S.row(kW) +
+                      Bw(i, 1) * S.row(kW + 1) + Bw(i, 2) * S.row(kW + 2);
+    }
     // v_dot = R(q) G_f gamma / m - g e_z; d gamma = [0 0 I tau I] in the reduced columns.
-    K.template middleRows<3>(kV).noalias() = t.dv_dq * S.template middleRows<4>(kQ);
-    K.template block<3, NumRotors>(kV, kSg) += t.RGm;
-    K.template block<3, NumRotors>(kV, kSu) += tau * t.RGm;
+    for (int i = 0; i < 3; ++i) {
+      K.row(kV + i) = t.dv_dq(i, 0) * S.row(kQ) + t.dv_dq(i, 1) * S.row(kQ + 1) +
+                      t.dv_dq(i, 2) * S.row(kQ + 2) + t.dv_dq(i, 3) * S.row(kQ + 3);
+      K.template block<1, NumRotors>(kV + i, kSg) += t.RGm.row(i);
+      K.template block<1, NumRotors>(kV + i, kSu) += tau * t.RGm.row(i);
+    }
     // J omega_dot = G_tau gamma - omega x J omega
-    K.template middleRows<3>(kW).noalias() = t.dw_dw * S.template middleRows<3>(kW);
-    K.template block<3, NumRotors>(kW, kSg) += J_inv_G_tau_;
-    K.template block<3, NumRotors>(kW, kSu) += tau * J_inv_G_tau_;
+    for (int i = 0; i < 3; ++i) {
+      K.row(kW + i) =
+          t.dw_dw(i, 0) * S.row(kW) + t.dw_dw(i, 1) * S.row(kW + 1) + t.dw_dw(i, 2) * S.row(kW + 2);
+      K.template block<1, NumRotors>(kW + i, kSg) += J_inv_G_tau_.row(i);
+      K.template block<1, NumRotors>(kW + i, kSu) += tau * J_inv_G_tau_.row(i);
+    }
     K.row(kT).setOnes();
   }
 
@@ -240,9 +254,9 @@ class Gtmr {
     AB.template block<3, 3>(kDp, kDth) = S.template block<3, 3>(kP, kSth);
     AB.template block<3, 3>(kDp, kDv).diagonal().setConstant(tau);
     AB.template block<3, kR>(kDp, kDw) = S.template block<3, kR>(kP, kSw);
-    const Eigen::Matrix<double, 3, kSCols> Sth = Pq * S.template middleRows<4>(kQ);
+    const Eigen::Matrix<double, 3, kSPad> Sth = Pq * S.template middleRows<4>(kQ);
     AB.template block<3, 3>(kDth, kDth) = Sth.template leftCols<3>();
-    AB.template block<3, kR>(kDth, kDw) = Sth.template rightCols<kR>();
+    AB.template block<3, kR>(kDth, kDw) = Sth.template middleCols<kR>(kSw);
     AB.template block<3, 3>(kDv, kDth) = S.template block<3, 3>(kV, kSth);
     AB.template block<3, 3>(kDv, kDv).setIdentity();
     AB.template block<3, kR>(kDv, kDw) = S.template block<3, kR>(kV, kSw);
@@ -341,28 +355,73 @@ class Gtmr {
     Eigen::Matrix3d dw_dw;
   };
 
+  // Written entry by entry: Eigen's expressions of 3 x 3 temporaries (skew matrices, the
+  // rotation) compiled to about 1,100 instructions, four times per RK4 step.
   void terms(const State& x, Terms& t) const noexcept {
-    const double qw = x(kQ);
-    const Eigen::Vector3d qv = x.template segment<3>(kQ + 1);
-    const Eigen::Vector3d w = x.template segment<3>(kW);
+    const double qw = x(kQ), qx = x(kQ + 1), qy = x(kQ + 2), qz = x(kQ + 3);
+    const double wx = x(kW), wy = x(kW + 1), wz = x(kW + 2);
     const Thrusts g = x.template segment<NumRotors>(kG);
     const Eigen::Vector3d f = G_f_over_m_ * g;
-    const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(kQ));
-    const Eigen::Vector3d Jw = J_ * w;
+    // R(q) = (w^2 - v'v) I + 2 v v' + 2 w [v]x
+    const double xx = qx * qx, yy = qy * qy, zz = qz * qz, ww = qw * qw;
+    const double xy = qx * qy, xz = qx * qz, yz = qy * qz, wxq = qw * qx, wyq = qw * qy,
+                 wzq = qw * qz;
+    Eigen::Matrix3d R;
+    R(0, 0) = ww + xx - yy - zz;
+    R(1, 1) = ww - xx + yy - zz;
+    R(2, 2) = ww - xx - yy + zz;
+    R(0, 1) = 2.0 * (xy - wzq);
+    R(1, 0) = 2.0 * (xy + wzq);
+    R(0, 2) = 2.0 * (xz + wyq);
+    R(2, 0) = 2.0 * (xz - wyq);
+    R(1, 2) = 2.0 * (yz - wxq);
+    R(2, 1) = 2.0 * (yz + wxq);
+    const Eigen::Matrix3d& J = J_;
+    const double jx = J(0, 0) * wx + J(0, 1) * wy + J(0, 2) * wz;
+    const double jy = J(1, 0) * wx + J(1, 1) * wy + J(1, 2) * wz;
+    const double jz = J(2, 0) * wx + J(2, 1) * wy + J(2, 2) * wz;
     t.a.noalias() = R * f;
     t.a.z() -= params_.gravity;
-    t.wd.noalias() = J_inv_G_tau_ * g - J_inv_ * w.cross(Jw);
-    const Eigen::Vector3d hw = 0.5 * w;
-    t.dq_dq << 0.0, -hw.x(), -hw.y(), -hw.z(), hw.x(), 0.0, hw.z(), -hw.y(), hw.y(), -hw.z(), 0.0,
-        hw.x(), hw.z(), hw.y(), -hw.x(), 0.0;
-    t.dq_dw.row(0) = -0.5 * qv.transpose();
-    t.dq_dw.template bottomRows<3>() = 0.5 * (qw * Eigen::Matrix3d::Identity() + skew(qv));
-    t.dv_dq.col(0) = 2.0 * (qw * f + qv.cross(f));
-    t.dv_dq.template rightCols<3>() =
-        2.0 * (qv.dot(f) * Eigen::Matrix3d::Identity() + qv * f.transpose() - f * qv.transpose() -
-               qw * skew(f));
+    // w x Jw
+    const Eigen::Vector3d c(wy * jz - wz * jy, wz * jx - wx * jz, wx * jy - wy * jx);
+    t.wd.noalias() = J_inv_G_tau_ * g;
+    t.wd.noalias() -= J_inv_ * c;
+    const double hx = 0.5 * wx, hy = 0.5 * wy, hz = 0.5 * wz;
+    t.dq_dq << 0.0, -hx, -hy, -hz, hx, 0.0, hz, -hy, hy, -hz, 0.0, hx, hz, hy, -hx, 0.0;
+    const double hw = 0.5 * qw, hqx = 0.5 * qx, hqy = 0.5 * qy, hqz = 0.5 * qz;
+    t.dq_dw << -hqx, -hqy, -hqz, hw, -hqz, hqy, hqz, hw, -hqx, -hqy, hqx, hw;
+    // dv/dq: column 0 = 2 (w f + v x f), columns 1-3 = 2 (v'f I + v f' - f v' - w [f]x)
+    const double fx = f.x(), fy = f.y(), fz = f.z();
+    const double vf = qx * fx + qy * fy + qz * fz;
+    t.dv_dq(0, 0) = 2.0 * (qw * fx + qy * fz - qz * fy);
+    t.dv_dq(1, 0) = 2.0 * (qw * fy + qz * fx - qx * fz);
+    t.dv_dq(2, 0) = 2.0 * (qw * fz + qx * fy - qy * fx);
+    t.dv_dq(0, 1) = 2.0 * vf;
+    t.dv_dq(1, 2) = 2.0 * vf;
+    t.dv_dq(2, 3) = 2.0 * vf;
+    t.dv_dq(0, 2) = 2.0 * (qx * fy - fx * qy + qw * fz);
+    t.dv_dq(0, 3) = 2.0 * (qx * fz - fx * qz - qw * fy);
+    t.dv_dq(1, 1) = 2.0 * (qy * fx - fy * qx - qw * fz);
+    t.dv_dq(1, 3) = 2.0 * (qy * fz - fy * qz + qw * fx);
+    t.dv_dq(2, 1) = 2.0 * (qz * fx - fz * qx + qw * fy);
+    t.dv_dq(2, 2) = 2.0 * (qz * fy - fz * qy - qw * fx);
     t.RGm.noalias() = R * G_f_over_m_;
-    t.dw_dw.noalias() = J_inv_ * (skew(Jw) - skew(w) * J_);
+    // J^-1 ([Jw]x - [w]x J)
+    Eigen::Matrix3d D;
+    for (int j = 0; j < 3; ++j) {
+      const double ax = J(0, j), ay = J(1, j), az = J(2, j);  // column j of J
+      // [w]x J e_j = w x J_j
+      D(0, j) = -(wy * az - wz * ay);
+      D(1, j) = -(wz * ax - wx * az);
+      D(2, j) = -(wx * ay - wy * ax);
+    }
+    D(0, 1) -= jz;
+    D(0, 2) += jy;
+    D(1, 0) += jz;
+    D(1, 2) -= jx;
+    D(2, 0) -= jy;
+    D(2, 1) += jx;
+    t.dw_dw.noalias() = J_inv_ * D;
   }
 
   GtmrParameters params_;
