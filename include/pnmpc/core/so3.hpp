@@ -43,13 +43,25 @@ Quat quatIdentity() noexcept {
 }
 
 /// R(q) written as the homogeneous quadratic (w² - |v|²) I + 2 v vᵀ + 2 w [v]x, so it is also
-/// defined (and smooth) slightly off the unit sphere, as an integrator's stages need.
+/// defined (and smooth) slightly off the unit sphere, as an integrator's stages need. Entry by
+/// entry: as an expression of 3 x 3 temporaries it cost several times as many instructions, and
+/// the linearisation takes it about ten times per node (forced inline: GCC kept it a call).
 template <int = 0>
-Eigen::Matrix3d quatToRotation(const Quat& q) noexcept {
-  const double w = q(0);
-  const Eigen::Vector3d v = q.tail<3>();
-  return (w * w - v.squaredNorm()) * Eigen::Matrix3d::Identity() + 2.0 * v * v.transpose() +
-         2.0 * w * skew(v);
+EIGEN_STRONG_INLINE Eigen::Matrix3d quatToRotation(const Quat& q) noexcept {
+  const double w = q(0), x = q(1), y = q(2), z = q(3);
+  const double ww = w * w, xx = x * x, yy = y * y, zz = z * z;
+  const double xy = x * y, xz = x * z, yz = y * z, wx = w * x, wy = w * y, wz = w * z;
+  Eigen::Matrix3d R;
+  R(0, 0) = ww + xx - yy - zz;
+  R(1, 1) = ww - xx + yy - zz;
+  R(2, 2) = ww - xx - yy + zz;
+  R(0, 1) = 2.0 * (xy - wz);
+  R(1, 0) = 2.0 * (xy + wz);
+  R(0, 2) = 2.0 * (xz + wy);
+  R(2, 0) = 2.0 * (xz - wy);
+  R(1, 2) = 2.0 * (yz - wx);
+  R(2, 1) = 2.0 * (yz + wx);
+  return R;
 }
 
 /// Exp: R^3 -> S^3, the unit quaternion of the rotation vector theta.

@@ -93,26 +93,28 @@ class Gtmr {
   /// Linear acceleration (world) and angular acceleration (body) of (3c).
   void accelerations(const State& x, Eigen::Vector3d& a,
                      Eigen::Vector3d& omega_dot) const noexcept {
-    const Quat q = x.template segment<4>(kQ);
+    const Eigen::Vector3d f = G_f_over_m_ * x.template segment<NumRotors>(kG);
     const Eigen::Vector3d w = x.template segment<3>(kW);
-    const Thrusts g = x.template segment<NumRotors>(kG);
-    a.noalias() = quatToRotation(q) * (G_f_over_m_ * g);
+    a.noalias() = quatToRotation(x.template segment<4>(kQ)) * f;
     a.z() -= params_.gravity;
-    omega_dot.noalias() = J_inv_G_tau_ * g - J_inv_ * w.cross(J_ * w);
+    omegaDot(x, w, J_ * w, omega_dot);
   }
 
   /// Accelerations and their Jacobians in the tangent space (for the output map (6)).
   void accelerations(const State& x, Eigen::Vector3d& a, Eigen::Vector3d& omega_dot,
                      RowJacobian& J_a_dx, RowJacobian& J_omegadot_dx) const noexcept {
-    accelerations(x, a, omega_dot);
     const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(kQ));
     const Eigen::Vector3d w = x.template segment<3>(kW);
+    const Eigen::Vector3d Jw = J_ * w;
     const Eigen::Vector3d f = G_f_over_m_ * x.template segment<NumRotors>(kG);
+    a.noalias() = R * f;
+    a.z() -= params_.gravity;
+    omegaDot(x, w, Jw, omega_dot);
     J_a_dx.setZero();
     J_a_dx.template block<3, 3>(0, kDth).noalias() = -R * skew(f);
     J_a_dx.template block<3, NumRotors>(0, kDg).noalias() = R * G_f_over_m_;
     J_omegadot_dx.setZero();
-    J_omegadot_dx.template block<3, 3>(0, kDw).noalias() = J_inv_ * (skew(J_ * w) - skew(w) * J_);
+    J_omegadot_dx.template block<3, 3>(0, kDw) = rateJacobian(w, Jw);
     J_omegadot_dx.template block<3, NumRotors>(0, kDg) = J_inv_G_tau_;
   }
 
@@ -355,37 +357,19 @@ class Gtmr {
     Eigen::Matrix3d dw_dw;
   };
 
-  // Written entry by entry: Eigen's expressions of 3 x 3 temporaries (skew matrices, the
-  // rotation) compiled to about 1,100 instructions, four times per RK4 step.
+  // Written entry by entry: Eigen's expressions of 3 x 3 temporaries (skew matrices, products
+  // with them) compiled to about 1,100 instructions, four times per RK4 step.
   void terms(const State& x, Terms& t) const noexcept {
     const double qw = x(kQ), qx = x(kQ + 1), qy = x(kQ + 2), qz = x(kQ + 3);
     const double wx = x(kW), wy = x(kW + 1), wz = x(kW + 2);
     const Thrusts g = x.template segment<NumRotors>(kG);
     const Eigen::Vector3d f = G_f_over_m_ * g;
-    // R(q) = (w^2 - v'v) I + 2 v v' + 2 w [v]x
-    const double xx = qx * qx, yy = qy * qy, zz = qz * qz, ww = qw * qw;
-    const double xy = qx * qy, xz = qx * qz, yz = qy * qz, wxq = qw * qx, wyq = qw * qy,
-                 wzq = qw * qz;
-    Eigen::Matrix3d R;
-    R(0, 0) = ww + xx - yy - zz;
-    R(1, 1) = ww - xx + yy - zz;
-    R(2, 2) = ww - xx - yy + zz;
-    R(0, 1) = 2.0 * (xy - wzq);
-    R(1, 0) = 2.0 * (xy + wzq);
-    R(0, 2) = 2.0 * (xz + wyq);
-    R(2, 0) = 2.0 * (xz - wyq);
-    R(1, 2) = 2.0 * (yz - wxq);
-    R(2, 1) = 2.0 * (yz + wxq);
-    const Eigen::Matrix3d& J = J_;
-    const double jx = J(0, 0) * wx + J(0, 1) * wy + J(0, 2) * wz;
-    const double jy = J(1, 0) * wx + J(1, 1) * wy + J(1, 2) * wz;
-    const double jz = J(2, 0) * wx + J(2, 1) * wy + J(2, 2) * wz;
+    const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(kQ));
+    const Eigen::Vector3d w = x.template segment<3>(kW);
+    const Eigen::Vector3d Jw = J_ * w;
     t.a.noalias() = R * f;
     t.a.z() -= params_.gravity;
-    // w x Jw
-    const Eigen::Vector3d c(wy * jz - wz * jy, wz * jx - wx * jz, wx * jy - wy * jx);
-    t.wd.noalias() = J_inv_G_tau_ * g;
-    t.wd.noalias() -= J_inv_ * c;
+    omegaDot(x, w, Jw, t.wd);
     const double hx = 0.5 * wx, hy = 0.5 * wy, hz = 0.5 * wz;
     t.dq_dq << 0.0, -hx, -hy, -hz, hx, 0.0, hz, -hy, hy, -hz, 0.0, hx, hz, hy, -hx, 0.0;
     const double hw = 0.5 * qw, hqx = 0.5 * qx, hqy = 0.5 * qy, hqz = 0.5 * qz;
@@ -406,22 +390,37 @@ class Gtmr {
     t.dv_dq(2, 1) = 2.0 * (qz * fx - fz * qx + qw * fy);
     t.dv_dq(2, 2) = 2.0 * (qz * fy - fz * qy - qw * fx);
     t.RGm.noalias() = R * G_f_over_m_;
-    // J^-1 ([Jw]x - [w]x J)
+    t.dw_dw = rateJacobian(w, Jw);
+  }
+
+  // omega_dot = J^-1 (G_tau gamma - omega x J omega), with Jw = J omega.
+  void omegaDot(const State& x, const Eigen::Vector3d& w, const Eigen::Vector3d& Jw,
+                Eigen::Vector3d& omega_dot) const noexcept {
+    const Eigen::Vector3d c(w.y() * Jw.z() - w.z() * Jw.y(), w.z() * Jw.x() - w.x() * Jw.z(),
+                            w.x() * Jw.y() - w.y() * Jw.x());
+    omega_dot.noalias() = J_inv_G_tau_ * x.template segment<NumRotors>(kG);
+    omega_dot.noalias() -= J_inv_ * c;
+  }
+
+  // d omega_dot / d omega = J^-1 ([Jw]x - [w]x J), with Jw = J omega: column j of [w]x J is
+  // omega x (column j of J).
+  Eigen::Matrix3d rateJacobian(const Eigen::Vector3d& w, const Eigen::Vector3d& Jw) const noexcept {
     Eigen::Matrix3d D;
     for (int j = 0; j < 3; ++j) {
-      const double ax = J(0, j), ay = J(1, j), az = J(2, j);  // column j of J
-      // [w]x J e_j = w x J_j
-      D(0, j) = -(wy * az - wz * ay);
-      D(1, j) = -(wz * ax - wx * az);
-      D(2, j) = -(wx * ay - wy * ax);
+      const double ax = J_(0, j), ay = J_(1, j), az = J_(2, j);
+      D(0, j) = w.z() * ay - w.y() * az;
+      D(1, j) = w.x() * az - w.z() * ax;
+      D(2, j) = w.y() * ax - w.x() * ay;
     }
-    D(0, 1) -= jz;
-    D(0, 2) += jy;
-    D(1, 0) += jz;
-    D(1, 2) -= jx;
-    D(2, 0) -= jy;
-    D(2, 1) += jx;
-    t.dw_dw.noalias() = J_inv_ * D;
+    D(0, 1) -= Jw.z();
+    D(0, 2) += Jw.y();
+    D(1, 0) += Jw.z();
+    D(1, 2) -= Jw.x();
+    D(2, 0) -= Jw.y();
+    D(2, 1) += Jw.x();
+    Eigen::Matrix3d out;
+    out.noalias() = J_inv_ * D;
+    return out;
   }
 
   GtmrParameters params_;
