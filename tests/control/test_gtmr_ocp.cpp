@@ -102,6 +102,27 @@ void checkJacobians(const Ocp& ocp, unsigned seed) {
       ocp.stageConstraints(0, x, um, p, cm, lo, hi, cdx, cdu);
       Cu_fd.col(j) = (cp - cm) / (2 * h);
     }
+    // The declared unit rows (stageUnitRows, terminalUnitRows) are unit rows here.
+    int unit[kNr], unit_n[kNrN];
+    ocp.stageUnitRows(unit);
+    ocp.terminalUnitRows(unit_n);
+    Eigen::Matrix<double, kNr, kNdx + kNu> J;
+    J << Jx, Ju;
+    int declared = 0;
+    for (int i = 0; i < kNr; ++i) {
+      if (unit[i] < 0) continue;
+      ++declared;
+      Eigen::Matrix<double, 1, kNdx + kNu> e = Eigen::Matrix<double, 1, kNdx + kNu>::Zero();
+      e(unit[i]) = 1.0;
+      EXPECT_EQ(J.row(i), e) << "stage row " << i << " is declared a unit row";
+    }
+    EXPECT_EQ(declared, 9 + kNu);
+    for (int i = 0; i < kNrN; ++i) {
+      if (unit_n[i] < 0) continue;
+      Eigen::Matrix<double, 1, kNdx> e = Eigen::Matrix<double, 1, kNdx>::Zero();
+      e(unit_n[i]) = 1.0;
+      EXPECT_EQ(JN.row(i), e) << "terminal row " << i << " is declared a unit row";
+    }
     EXPECT_LT(relErr(Jx, Jx_fd), 1e-6) << "stage residual, trial " << trial;
     EXPECT_LT(relErr(Ju, Ju_fd), 1e-6) << "stage residual, trial " << trial;
     EXPECT_LT(relErr(Cx, Cx_fd), 1e-6) << "stage rows, trial " << trial;

@@ -555,7 +555,16 @@ double gaussNewtonWorst(std::mt19937& rng, int* nan_missed) {
     if (with_nan) J(t % Rows, col(rng)) = std::numeric_limits<double>::quiet_NaN();
     Eigen::Matrix<double, 23, Cols + 2> Zs = Eigen::Matrix<double, 23, Cols + 2>::Constant(7.0);
     Eigen::Matrix<double, Cols, 1> g = Eigen::Matrix<double, Cols, 1>::Constant(7.0);
-    detail::gaussNewtonProduct<Rows, Cols>(J, w, r, Zs.data(), 23, g.data());
+    // Every other block with some of its unit rows declared (the scan skipped).
+    int declared[Rows];
+    for (int i = 0; i < Rows; ++i) {
+      int c = -1;
+      for (int j = 0; j < Cols && (c == -1 || c >= 0); ++j)
+        if (J(i, j) != 0.0) c = (c == -1 && J(i, j) == 1.0) ? j : -2;
+      declared[i] = (c >= 0 && (i + t) % 2 == 0) ? c : -1;
+    }
+    detail::gaussNewtonProduct<Rows, Cols>(J, w, r, Zs.data(), 23, g.data(),
+                                           t % 2 == 1 ? declared : nullptr);
     if (with_nan) {
       if (Zs.topLeftCorner(Cols, Cols).allFinite()) ++*nan_missed;
       continue;

@@ -245,6 +245,20 @@ class GtmrOcp {
                         Mat<kNrN, kNdx>& J_r_x) const noexcept {
     outputResidual(x, p, r, J_r_x);
   }
+  /// The residual rows that are unit rows at every point (core/ocp.hpp): the position, velocity
+  /// and body-rate errors and the input regularisation (the attitude's rows are Jr^-1(e)).
+  void stageUnitRows(int* unit) const noexcept {
+    terminalUnitRows(unit);
+    for (int i = 0; i < NumRotors; ++i) unit[kNo + i] = kNdx + i;
+  }
+  void terminalUnitRows(int* unit) const noexcept {
+    for (int i = 0; i < kNo; ++i) unit[i] = -1;
+    for (int i = 0; i < 3; ++i) {
+      unit[i] = Model::kDp + i;
+      unit[6 + i] = Model::kDv + i;
+      unit[9 + i] = Model::kDw + i;
+    }
+  }
   void stageWeights(int /*k*/, Vec<kNr>& w) const noexcept { w = w_stage_; }
   void terminalWeights(Vec<kNrN>& w) const noexcept { w = w_terminal_; }
 

@@ -58,16 +58,25 @@ namespace detail {
 /// transposed copy of Jd: 2,000 instead of 1,760 cycles for the quad's 26 x 20 (Zen 2, session
 /// 14). A GEMM over only the columns those rows reach (16 of 20 for the GTMR: no such row reaches
 /// the inputs) was not faster: at these sizes the copies cost more than the FMAs.
+/// declared_unit (Rows entries, may be null): unit rows the caller knows of (the problem's
+/// stageUnitRows / terminalUnitRows, core/ocp.hpp): declared_unit[i] = c says row i is e_c', -1
+/// says nothing; the row scan (detail::rowStructure, about 200 cycles for the GTMR's 22 x 20) is
+/// then skipped and undeclared rows take the general path.
 template <int Rows, int Cols>
 void gaussNewtonProduct(const Eigen::Matrix<double, Rows, Cols>& J,
                         const Eigen::Matrix<double, Rows, 1>& w,
-                        const Eigen::Matrix<double, Rows, 1>& r, double* Z, int ldz,
-                        double* g) noexcept {
+                        const Eigen::Matrix<double, Rows, 1>& r, double* Z, int ldz, double* g,
+                        const int* declared_unit = nullptr) noexcept {
   Eigen::Matrix<double, Cols, Rows> Jt, WJt;
   Eigen::Matrix<double, Rows, 1> wr;
   int nd = 0;
-  int unit[Rows], reach[Rows];
-  rowStructure<Rows>(J.data(), Rows, Cols, unit, reach);
+  int unit[Rows];
+  if (declared_unit != nullptr) {
+    for (int i = 0; i < Rows; ++i) unit[i] = declared_unit[i];
+  } else {
+    int reach[Rows];
+    rowStructure<Rows>(J.data(), Rows, Cols, unit, reach);
+  }
   for (int i = 0; i < Rows; ++i) {
     if (unit[i] >= 0) continue;
     Jt.col(nd) = J.row(i).transpose();
@@ -178,6 +187,8 @@ class Condensing {
     const auto& model = problem.model();
     double cost = 0.0;
     detail::FiniteSum finite;
+    int unit_stage[kNr], unit_terminal[kNrN > 0 ? kNrN : 1];
+    const bool declared = declaredUnitRows(problem, unit_stage, unit_terminal, 0);
     for (int k = 0; k < kN; ++k) {
       Node& n = nodes_[k];
       State xn;
@@ -191,7 +202,8 @@ class Condensing {
       Mat<kNr, kNz> J;
       J.template leftCols<kNdx>() = Jx;
       J.template rightCols<kNu>() = Ju;
-      detail::gaussNewtonProduct<kNr, kNz>(J, w, r, n.Z.data(), kNz, n.g.data());  // J'WJ, J'Wr
+      detail::gaussNewtonProduct<kNr, kNz>(J, w, r, n.Z.data(), kNz, n.g.data(),
+                                           declared ? unit_stage : nullptr);  // J'WJ, J'Wr
       n.Z.diagonal().template tail<kNu>().array() += regularisation;
       n.q = n.g.template head<kNdx>();
       n.r = n.g.template tail<kNu>();
@@ -211,7 +223,8 @@ class Condensing {
     Mat<kNrN, kNdx> Jx;
     problem.terminalResidual(xs[kN], ps[kN], r, Jx);
     problem.terminalWeights(w);
-    detail::gaussNewtonProduct<kNrN, kNdx>(Jx, w, r, t.Z.data(), kNz, t.q.data());
+    detail::gaussNewtonProduct<kNrN, kNdx>(Jx, w, r, t.Z.data(), kNz, t.q.data(),
+                                           declared ? unit_terminal : nullptr);
     t.K = t.Z;
     cost += 0.5 * (r.array().square() * w.array()).sum();
     problem.terminalConstraints(xs[kN], ps[kN], cN_, loN_, hiN_, CxN_);
@@ -390,6 +403,19 @@ class Condensing {
   int droppedRows() const noexcept { return dropped_; }
 
  private:
+  // The problem's unit residual rows (stageUnitRows, terminalUnitRows) when it declares them.
+  template <class P>
+  static auto declaredUnitRows(const P& p, int* stage, int* terminal, int) noexcept
+      -> decltype(p.stageUnitRows(stage), p.terminalUnitRows(terminal), bool()) {
+    p.stageUnitRows(stage);
+    p.terminalUnitRows(terminal);
+    return true;
+  }
+  template <class P>
+  static bool declaredUnitRows(const P&, int*, int*, long) noexcept {
+    return false;
+  }
+
   // Columns of row g that can be nonzero: the inputs of the nodes up to the row's own.
   static constexpr int reach(int g) noexcept {
     return g < kN * kNc ? (g / (kNc > 0 ? kNc : 1) + 1) * kNu : kNv;

@@ -34,6 +34,13 @@
 //   void inputBounds(int k, Input& lo, Input& hi) const noexcept;
 //   bool stageRowSoftenable(int i) const noexcept;     // row i of c_k may take an L1 slack
 //   bool terminalRowSoftenable(int i) const noexcept;
+//   optional: the residual rows that are unit rows at every node and point (one entry 1, in the
+//   same column, zeros elsewhere): unit[i] = that column of [J_r_x J_r_u] (of J_r_x for the
+//   terminal residual), -1 for any other row. The Gauss-Newton product then skips its scan of
+//   the rows' structure; a row declared unit that is not is a wrong Hessian, so a problem's
+//   tests check its declaration against its Jacobians.
+//   void stageUnitRows(int* unit) const noexcept;      // kNr entries
+//   void terminalUnitRows(int* unit) const noexcept;   // kNrN entries
 //
 // The Model also provides x ⊞ dx and x1 ⊟ x0 (static or member functions):
 //   void retract(const State& x, const Tangent& dx, State& out) const noexcept;
