@@ -86,25 +86,44 @@ Eigen::Vector3d quatLog(const Quat& q_in) noexcept {
   return (2.0 * std::atan2(vn, q(0)) / vn) * q.tail<3>();
 }
 
+namespace detail {
+/// c0 I + c1 [t]x + c2 [t]x^2 for a rotation vector t, with [t]x^2 = t t' - |t|^2 I entry by
+/// entry (the product of two 3 x 3 temporaries was most of the Jacobians' cost).
+template <int = 0>
+Eigen::Matrix3d so3Polynomial(const Eigen::Vector3d& t, double c0, double c1, double c2) noexcept {
+  const double d = c0 - c2 * t.squaredNorm();
+  Eigen::Matrix3d M;
+  M(0, 0) = d + c2 * t.x() * t.x();
+  M(1, 1) = d + c2 * t.y() * t.y();
+  M(2, 2) = d + c2 * t.z() * t.z();
+  const double xy = c2 * t.x() * t.y(), xz = c2 * t.x() * t.z(), yz = c2 * t.y() * t.z();
+  M(0, 1) = xy - c1 * t.z();
+  M(1, 0) = xy + c1 * t.z();
+  M(0, 2) = xz + c1 * t.y();
+  M(2, 0) = xz - c1 * t.y();
+  M(1, 2) = yz - c1 * t.x();
+  M(2, 1) = yz + c1 * t.x();
+  return M;
+}
+}  // namespace detail
+
 /// Inverse of the right Jacobian of SO(3): dLog(R Exp(d))/dd at d = 0 for theta = Log(R).
 template <int = 0>
 Eigen::Matrix3d rightJacobianInverse(const Eigen::Vector3d& theta) noexcept {
   const double a = theta.norm();
-  const Eigen::Matrix3d S = skew(theta);
-  if (a < 1e-6) return Eigen::Matrix3d::Identity() + 0.5 * S + (1.0 / 12.0) * S * S;
+  if (a < 1e-6) return detail::so3Polynomial(theta, 1.0, 0.5, 1.0 / 12.0);
   // (1 + cos a) / (2 a sin a) written as cot(a/2) / (2a): finite up to a = pi.
   const double c = 1.0 / (a * a) - std::cos(0.5 * a) / (2.0 * a * std::sin(0.5 * a));
-  return Eigen::Matrix3d::Identity() + 0.5 * S + c * S * S;
+  return detail::so3Polynomial(theta, 1.0, 0.5, c);
 }
 
 /// Right Jacobian of SO(3): Exp(theta + d) ≈ Exp(theta) Exp(Jr(theta) d).
 template <int = 0>
 Eigen::Matrix3d rightJacobian(const Eigen::Vector3d& theta) noexcept {
   const double a = theta.norm();
-  const Eigen::Matrix3d S = skew(theta);
-  if (a < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * S + (1.0 / 6.0) * S * S;
-  return Eigen::Matrix3d::Identity() - (1.0 - std::cos(a)) / (a * a) * S +
-         (a - std::sin(a)) / (a * a * a) * S * S;
+  if (a < 1e-6) return detail::so3Polynomial(theta, 1.0, -0.5, 1.0 / 6.0);
+  return detail::so3Polynomial(theta, 1.0, -(1.0 - std::cos(a)) / (a * a),
+                               (a - std::sin(a)) / (a * a * a));
 }
 
 }  // namespace pnmpc
