@@ -188,9 +188,13 @@ class GtmrOcp {
   void setTerminalHoverFov(bool on) noexcept { terminal_hover_fov_ = on; }
   bool terminalHoverFov() const noexcept { return terminal_hover_fov_; }
 
-  /// Output-map residual (6) and its Jacobian in the tangent space (no input block).
-  void outputResidual(const State& x, const Param& p, Vec<kNo>& r,
-                      Mat<kNo, kNdx>& J) const noexcept {
+  /// Output-map residual (6) and its Jacobian in the tangent space (no input block), in the first
+  /// kNo entries of r and rows of J; J's other rows are set to zero (the stage residual's input
+  /// rows: written in place, with no copy of the output block).
+  template <int Rows>
+  void outputResidual(const State& x, const Param& p, Vec<Rows>& r,
+                      Mat<Rows, kNdx>& J) const noexcept {
+    static_assert(Rows >= kNo, "outputResidual writes kNo rows");
     J.setZero();
     r.template segment<3>(0) = x.template segment<3>(Model::kP) - p.template segment<3>(kPp);
     J.template block<3, 3>(0, Model::kDp).setIdentity();
@@ -231,13 +235,8 @@ class GtmrOcp {
 
   void stageResidual(int /*k*/, const State& x, const Input& u, const Param& p, Vec<kNr>& r,
                      Mat<kNr, kNdx>& J_r_x, Mat<kNr, kNu>& J_r_u) const noexcept {
-    Vec<kNo> ro;
-    Mat<kNo, kNdx> Jo;
-    outputResidual(x, p, ro, Jo);
-    r.template head<kNo>() = ro;
+    outputResidual(x, p, r, J_r_x);  // zeros the input rows of J_r_x
     r.template tail<NumRotors>() = u;
-    J_r_x.template topRows<kNo>() = Jo;
-    J_r_x.template bottomRows<NumRotors>().setZero();
     J_r_u.template topRows<kNo>().setZero();
     J_r_u.template bottomRows<NumRotors>().setIdentity();
   }
@@ -262,17 +261,18 @@ class GtmrOcp {
   void stageWeights(int /*k*/, Vec<kNr>& w) const noexcept { w = w_stage_; }
   void terminalWeights(Vec<kNrN>& w) const noexcept { w = w_terminal_; }
 
-  /// Thrust rows (7e) then FoV rows (7g)-(7h) of x; writes rows [0, NumRotors + 4 NumPairs).
+  /// Thrust rows (7e) then FoV rows (7g)-(7h) of x (from fov_offset); J is zeroed first, the
+  /// caller's rows between the two included.
   /// With hover_attitude the FoV rows are those of the hover attitude at x's heading.
   template <int Rows>
   void stateRows(const State& x, const Param& p, Vec<Rows>& c, Vec<Rows>& lo, Vec<Rows>& hi,
                  Mat<Rows, kNdx>& J, int fov_offset, bool hover_attitude, int node) const noexcept {
     const auto& l = model_->parameters().limits;
+    J.setZero();  // whole (contiguous; row by row the stores are strided), rate rows included
     for (int i = 0; i < NumRotors; ++i) {
       c(i) = x(Model::kG + i);
       lo(i) = l.gamma_min[i];
       hi(i) = l.gamma_max[i];
-      J.row(i).setZero();
       J(i, Model::kDg + i) = 1.0;
     }
     Eigen::Matrix3d R = quatToRotation(x.template segment<4>(Model::kQ));
@@ -302,7 +302,6 @@ class GtmrOcp {
       FieldOfView::RowsJacobian J_rows_s;
       fov_[j].rows(s, rows, &J_rows_s);
       c.template segment<4>(o) = rows;
-      J.template middleRows<4>(o).setZero();
       J.template block<4, 12>(o, 0).noalias() = J_rows_s * J_s;
       lo.template segment<4>(o).setConstant(-kInf);
       hi.template segment<4>(o).setConstant(
@@ -325,13 +324,11 @@ class GtmrOcp {
         c(a) = u(i) - rhi;  // (7f) upper: <= 0
         lo(a) = -kInf;
         hi(a) = 0.0;
-        J_c_x.row(a).setZero();
-        J_c_x(a, Model::kDg + i) = -dhi;
+        J_c_x(a, Model::kDg + i) = -dhi;  // the row's other entries: zeroed by stateRows
         J_c_u(a, i) = 1.0;
         c(b) = u(i) - rlo;  // (7f) lower: >= 0
         lo(b) = 0.0;
         hi(b) = kInf;
-        J_c_x.row(b).setZero();
         J_c_x(b, Model::kDg + i) = -dlo;
         J_c_u(b, i) = 1.0;
       }
