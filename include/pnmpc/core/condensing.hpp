@@ -70,12 +70,11 @@ void gaussNewtonProduct(const Eigen::Matrix<double, Rows, Cols>& J,
   Eigen::Matrix<double, Cols, Rows> Jt, WJt;
   Eigen::Matrix<double, Rows, 1> wr;
   int nd = 0;
-  int unit[Rows];
-  if (declared_unit != nullptr) {
-    for (int i = 0; i < Rows; ++i) unit[i] = declared_unit[i];
-  } else {
-    int reach[Rows];
-    rowStructure<Rows>(J.data(), Rows, Cols, unit, reach);
+  int scanned[Rows], reach[Rows];
+  const int* unit = declared_unit;
+  if (unit == nullptr) {
+    rowStructure<Rows>(J.data(), Rows, Cols, scanned, reach);
+    unit = scanned;
   }
   for (int i = 0; i < Rows; ++i) {
     if (unit[i] >= 0) continue;

@@ -361,7 +361,6 @@ class Gtmr {
   // with them) compiled to about 1,100 instructions, four times per RK4 step.
   void terms(const State& x, Terms& t) const noexcept {
     const double qw = x(kQ), qx = x(kQ + 1), qy = x(kQ + 2), qz = x(kQ + 3);
-    const double wx = x(kW), wy = x(kW + 1), wz = x(kW + 2);
     const Thrusts g = x.template segment<NumRotors>(kG);
     const Eigen::Vector3d f = G_f_over_m_ * g;
     const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(kQ));
@@ -370,7 +369,7 @@ class Gtmr {
     t.a.noalias() = R * f;
     t.a.z() -= params_.gravity;
     omegaDot(x, w, Jw, t.wd);
-    const double hx = 0.5 * wx, hy = 0.5 * wy, hz = 0.5 * wz;
+    const double hx = 0.5 * w.x(), hy = 0.5 * w.y(), hz = 0.5 * w.z();
     t.dq_dq << 0.0, -hx, -hy, -hz, hx, 0.0, hz, -hy, hy, -hz, 0.0, hx, hz, hy, -hx, 0.0;
     const double hw = 0.5 * qw, hqx = 0.5 * qx, hqy = 0.5 * qy, hqz = 0.5 * qz;
     t.dq_dw << -hqx, -hqy, -hqz, hw, -hqz, hqy, hqz, hw, -hqx, -hqy, hqx, hw;
@@ -396,10 +395,8 @@ class Gtmr {
   // omega_dot = J^-1 (G_tau gamma - omega x J omega), with Jw = J omega.
   void omegaDot(const State& x, const Eigen::Vector3d& w, const Eigen::Vector3d& Jw,
                 Eigen::Vector3d& omega_dot) const noexcept {
-    const Eigen::Vector3d c(w.y() * Jw.z() - w.z() * Jw.y(), w.z() * Jw.x() - w.x() * Jw.z(),
-                            w.x() * Jw.y() - w.y() * Jw.x());
     omega_dot.noalias() = J_inv_G_tau_ * x.template segment<NumRotors>(kG);
-    omega_dot.noalias() -= J_inv_ * c;
+    omega_dot.noalias() -= J_inv_ * w.cross(Jw);
   }
 
   // d omega_dot / d omega = J^-1 ([Jw]x - [w]x J), with Jw = J omega: column j of [w]x J is

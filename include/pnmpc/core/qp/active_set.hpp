@@ -1270,7 +1270,8 @@ class ActiveSetQp {
         }
         appendConstraint(c, sign, wn2, Scalar(0));
       }
-      if (b > 0) rebuildBlock(block, signs, b);
+      if constexpr (kBlockRebuild)
+        if (b > 0) rebuildBlock(block, signs, b);
     }
     qr_valid_ = true;
   }
@@ -1283,18 +1284,19 @@ class ActiveSetQp {
   // halved, as in project()), the dependency test and the append, as one project() would do.
   // The same factorisation up to round-off; the second pass against the earlier columns is taken
   // for the whole block when one of its normals needs it.
+  // Called only under `if constexpr (kBlockRebuild)`; written for any packet size, as an explicit
+  // instantiation (pnmpc_qp_prebuilt, a consumer without -march) compiles it whatever the packet.
   void rebuildBlock(const int* cs, const int* signs, int b) noexcept {
-    if constexpr (kBlockRebuild) rebuildBlockDouble(cs, signs, b);
-  }
-  void rebuildBlockDouble(const int* cs, const int* signs, int b) noexcept {
     constexpr int kB = kRebuildBlock;
     const int q0 = q_, ldq = int(Q_.outerStride());
+    int block_start[kB];     // the normals' normalStart()
+    Scalar block_norm2[kB];  // their |v|^2
     int vmin = n_;
     for (int j = 0; j < kB; ++j) {
       if (j < b) {
         transformNormal(cs[j], signs[j]);
-        block_start_[j] = v_start_;
-        block_norm2_[j] = v_.squaredNorm();
+        block_start[j] = v_start_;
+        block_norm2[j] = v_.squaredNorm();
         vmin = std::min(vmin, v_start_);
         for (int i = 0; i < n_; ++i) Vt_(j, i) = v_(i);
       } else {
@@ -1335,7 +1337,7 @@ class ActiveSetQp {
       double wn2[kB];
       for (int p = 0; p < kNp; ++p) pstoreu(wn2 + p * kS, padd(even[p], odd[p]));
       for (int j = 0; j < b; ++j)
-        second = second || wn2[j] < Scalar(kReorthogonalise * kReorthogonalise) * block_norm2_[j];
+        second = second || wn2[j] < Scalar(kReorthogonalise * kReorthogonalise) * block_norm2[j];
       if (second) {
         pnmpc::detail::gemmNN(kB, q0, nq, Vt_.data() + long(qs) * kB, kB, Q_.data() + qs, ldq,
                               D2t_.data(), kB, false);
@@ -1352,8 +1354,8 @@ class ActiveSetQp {
       }
       for (int i = 0; i < n_; ++i) w_(i) = Vt_(j, i);
       for (int k = 0; k < q0; ++k) d1_(k) = second ? Dt_(j, k) + D2t_(j, k) : Dt_(j, k);
-      v_norm2_ = block_norm2_[j];
-      w_start_ = std::min(block_start_[j], q_start_);
+      v_norm2_ = block_norm2[j];
+      w_start_ = std::min(block_start[j], q_start_);
       Scalar wn2 = w_.squaredNorm();
       const int nb = q_ - q0;
       if (nb > 0) {
@@ -1781,17 +1783,15 @@ class ActiveSetQp {
   RowMatrix A_;            // rows scaled to unit norm (zero rows stay zero)
   CacheMatrix row_cache_;  // column i: F^-1 a_i when row_cached_(i)
   Eigen::Matrix<int, NC, 1> row_cached_;
-  Eigen::Matrix<int, NC, 1> batch_;         // rows transformed together in rebuild()
-  Eigen::Matrix<int, NC, 1> batch_first_;   // their normalStart()
-  WorkingSet order_;                        // rebuild()'s order of the working set
-  int v_start_ = 0, w_start_ = 0;           // v_, w_ are zero above these entries
-  BlockMatrix Vt_, Dt_, D2t_;               // rebuildBlock(): normals, Q1 coefficients (rows)
-  int block_start_[kRebuildBlock] = {};     // their normalStart()
-  Scalar block_norm2_[kRebuildBlock] = {};  // their |v|^2
-  int q_start_ = 0;                         // the columns of Q1 are zero above this entry
-  Eigen::Matrix<int, NC, 1> copy_len_;      // rows 4g .. 4g + 3 of the copy A_ are zero from here
-  const Scalar* a_ref_ = nullptr;           // the caller's rows when referenced (rowData())
-  const int* declared_len_ = nullptr;       // declareRows() for the next solve()
+  Eigen::Matrix<int, NC, 1> batch_;        // rows transformed together in rebuild()
+  Eigen::Matrix<int, NC, 1> batch_first_;  // their normalStart()
+  WorkingSet order_;                       // rebuild()'s order of the working set
+  int v_start_ = 0, w_start_ = 0;          // v_, w_ are zero above these entries
+  BlockMatrix Vt_, Dt_, D2t_;              // rebuildBlock(): normals, Q1 coefficients (rows)
+  int q_start_ = 0;                        // the columns of Q1 are zero above this entry
+  Eigen::Matrix<int, NC, 1> copy_len_;     // rows 4g .. 4g + 3 of the copy A_ are zero from here
+  const Scalar* a_ref_ = nullptr;          // the caller's rows when referenced (rowData())
+  const int* declared_len_ = nullptr;      // declareRows() for the next solve()
   long a_ref_ld_ = 0;
   Eigen::Matrix<int, NC, 1> group_len_;  // rows 4g .. 4g + 3 of A_ are zero from this column
                                          // on (entries g <= (m - 1) / 4; see findRowLengths)
