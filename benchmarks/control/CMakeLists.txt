@@ -6,6 +6,6 @@ if(NOT PNMPC_BUILD_CONTROLLER_BENCHMARKS)
   return()
 endif()
 pnmpc_add_benchmark(bench_controller
-  SOURCES bench_main.cpp bench_seed.cpp bench_quad10.cpp bench_quad20.cpp bench_hexa.cpp
+  SOURCES bench_main.cpp bench_host.cpp bench_seed.cpp bench_quad10.cpp bench_quad20.cpp bench_hexa.cpp
   LIBS pnmpc_controllers)
 target_include_directories(bench_controller PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -9,9 +9,16 @@ void BM_SeedQuad(benchmark::State& state) {
   runLoop<C>(state, seedConfig(), {}, hoverAt(1.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 
+// Its parts (linearize, condense, predictive QP), each timed on its own (runParts).
+void BM_SeedParts(benchmark::State& state) {
+  using C = PerceptiveController<4, 0, 10, true>;
+  runParts<C>(state, seedConfig(), {}, hoverAt(1.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
+}
+
 }  // namespace
 }  // namespace pnmpc::bench
 
 using namespace pnmpc::bench;
 
 PNMPC_LOOP_BENCHMARK(BM_SeedQuad);
+PNMPC_LOOP_BENCHMARK(BM_SeedParts);
