@@ -9,6 +9,16 @@ void BM_SeedQuad(benchmark::State& state) {
   runLoop<C>(state, seedConfig(), {}, hoverAt(1.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 
+// The same with QpStart::Warm: no predictive QP in prepare(); feedback() factorises H and starts
+// from the last working set (as an RTI whose QP is all in the feedback phase). Hot (the default)
+// buys a shorter feedback() with a second QP solve per step.
+void BM_SeedQuadWarm(benchmark::State& state) {
+  using C = PerceptiveController<4, 0, 10, true>;
+  auto cfg = seedConfig();
+  cfg.rti.qp_start = QpStart::Warm;
+  runLoop<C>(state, cfg, {}, hoverAt(1.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
+}
+
 // Its parts (linearize, condense, predictive QP), each timed on its own (runParts).
 void BM_SeedParts(benchmark::State& state) {
   using C = PerceptiveController<4, 0, 10, true>;
@@ -21,4 +31,5 @@ void BM_SeedParts(benchmark::State& state) {
 using namespace pnmpc::bench;
 
 PNMPC_LOOP_BENCHMARK(BM_SeedQuad);
+PNMPC_LOOP_BENCHMARK(BM_SeedQuadWarm);
 PNMPC_LOOP_BENCHMARK(BM_SeedParts);

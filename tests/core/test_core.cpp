@@ -440,10 +440,10 @@ TEST(CoreCondensing, ARowWhoseNormOverflowsFailsTheStep) {
   EXPECT_EQ(rti.info().dropped_rows, 2);  // only the two rows of c_0, as without the override
 }
 
-// The register-blocked GEMMs of core/kernels.hpp (A B, A B', -A B') against Eigen's product on
-// every path: row blocks of 2 and 1 packets (AVX-512: 3, 2, 1 and a half packet) with scalar
-// remainder rows, column blocks of 6 (AVX-512: 8) with 1-5 (1-7) remainder columns, k = 0 and k up
-// to 140, leading dimensions above the row count, and both accumulate modes.
+// The register-blocked GEMMs of core/kernels.hpp (A B, A B', D + A B', -A B') against Eigen's
+// product on every path: row blocks of 2 and 1 packets (AVX-512: 3, 2, 1 and a half packet) with
+// scalar remainder rows, column blocks of 6 (AVX-512: 8) with 1-5 (1-7) remainder columns, k = 0
+// and k up to 140, leading dimensions above the row count, and both accumulate modes.
 TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
   std::mt19937 rng(11);
   std::uniform_int_distribution<int> dm(1, 45), dn(1, 21), dk(0, 140), pad(0, 3), coin(0, 1);
@@ -473,13 +473,21 @@ TEST(CoreKernels, GemmMatchesEigenOnEveryBlockShape) {
     if (!accumulate) ref.topRows(m).setZero();
     ref.topRows(m) += A.topLeftCorner(m, k) * Bt.topLeftCorner(n, k).transpose();
     worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
+    // C = D + A B' from another matrix D (the condensing's K = Z + ...): D is only read.
+    const Eigen::MatrixXd D = Eigen::MatrixXd::Random(ldc, n);
+    C = C0;
+    detail::gemmNTAdd(m, n, k, A.data(), int(A.rows()), Bt.data(), int(Bt.rows()), D.data(),
+                      C.data(), ldc);
+    ref = C0;
+    ref.topRows(m) = D.topRows(m) + A.topLeftCorner(m, k) * Bt.topLeftCorner(n, k).transpose();
+    worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
     // C -= A B' (the Cholesky's panel update).
     C = C0;
     detail::gemmNTSub(m, n, k, A.data(), int(A.rows()), Bt.data(), int(Bt.rows()), C.data(), ldc);
     ref = C0;
     ref.topRows(m) -= A.topLeftCorner(m, k) * Bt.topLeftCorner(n, k).transpose();
     worst = std::max(worst, (C - ref).cwiseAbs().maxCoeff());
-    cases += 3;
+    cases += 4;
   }
   EXPECT_LT(worst, 1e-12) << "rows below m (padding) must be untouched, the rest as Eigen's";
   std::printf("GEMM kernels: %d cases, worst difference from Eigen %.1e\n", cases, worst);

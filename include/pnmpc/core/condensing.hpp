@@ -244,8 +244,8 @@ class Condensing {
       Mat<kNz, kNdx> WABt;
       detail::gemmNN(kNz, kNdx, kNdx, n.AB.data(), kNz, nodes_[k + 1].K.data(), kNz, WABt.data(),
                      kNz, false);
-      n.K = n.Z;
-      detail::gemmNT(kNz, kNz, kNdx, n.AB.data(), kNz, WABt.data(), kNz, n.K.data(), kNz, true);
+      detail::gemmNTAdd(kNz, kNz, kNdx, n.AB.data(), kNz, WABt.data(), kNz, n.Z.data(), n.K.data(),
+                        kNz);
       H.block(k * kNu, k * kNu, kNu, kNu) = n.K.template bottomRightCorner<kNu, kNu>();
     }
     // Forward, on the transposes: Tt_k = [G_k0 .. G_k,k-1]' (k nu rows, kNdx columns) and the
@@ -462,10 +462,27 @@ class Condensing {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     dropped_ = 0;
     bool finite = true;
+    // The squared norms first, then all square roots on packets, then the rows. A row is read
+    // and scaled in fixed blocks of 8 up to its reach, rounded up within the row (the entries
+    // past the reach are zero): Eigen's expressions on a dynamic-length row spent more on their
+    // alignment peeling and remainders than on the row (the seed's 124 rows: 2,120 -> 1,470 TSC
+    // cycles, the norms alone 1,140 -> 410).
+    using Block8 = Eigen::Array<double, 8, 1>;
+    for (int i = 0; i < kNg; ++i) {
+      const double* row = A.data() + long(i) * kNv;
+      const int len = reach(i);
+      Block8 acc = Block8::Zero();
+      int j = 0;
+      for (; j + 8 <= kNv && j < len; j += 8) acc += Eigen::Map<const Block8>(row + j).square();
+      double s = acc.sum();
+      for (; j < len; ++j) s += row[j] * row[j];
+      row_norm_(i) = s;
+    }
+    row_norm_ = row_norm_.sqrt();
     for (int i = 0; i < kNg; ++i) {
       const int len = reach(i);
       auto a = A.row(i).head(len);
-      const double nrm = a.norm();
+      const double nrm = row_norm_(i);
       if (!std::isfinite(nrm)) {
         finite = false;
         continue;
@@ -481,14 +498,16 @@ class Condensing {
         continue;
       }
       const double s = 1.0 / nrm;
-      a *= s;
+      double* row = A.data() + long(i) * kNv;
+      int c = 0;
+      for (; c + 8 <= kNv && c < len; c += 8) Eigen::Map<Block8>(row + c) *= s;
+      for (; c < len; ++c) row[c] *= s;
       lbA0(i) *= s;
       ubA0(i) *= s;
       row_scale(i) = s;
       row_dropped(i) = 0;
       // Its length, by blocks of kNu from its reach: a stage row without inputs of its own node
       // (Cu_k = 0: the FoV rows) ends a block earlier.
-      const double* row = A.data() + long(i) * kNv;
       int l = len;
       for (; l > kNu; l -= kNu) {
         bool zero = true;
@@ -517,8 +536,9 @@ class Condensing {
  private:
   static constexpr int kNcMax = kNc > kNcN ? kNc : kNcN;
   static constexpr int kNs = kNdx > kNcMax ? kNdx : kNcMax;
-  MatrixX tt_[2];                 ///< T' of the forward sweep (kNv x kNdx), ping-pong
-  int reach_[kNs], single_[kNs];  ///< detail::rowStructure of the current operand
+  MatrixX tt_[2];                          ///< T' of the forward sweep (kNv x kNdx), ping-pong
+  int reach_[kNs], single_[kNs];           ///< detail::rowStructure of the current operand
+  Eigen::Array<double, kNg, 1> row_norm_;  ///< scaleRows' norms of A's rows
   Mat<kNcN, kNdx> CxN_ = Mat<kNcN, kNdx>::Zero();
   Vec<kNcN> cN_ = Vec<kNcN>::Zero(), loN_ = Vec<kNcN>::Zero(), hiN_ = Vec<kNcN>::Zero();
   int dropped_ = 0;

@@ -36,14 +36,15 @@ EIGEN_STRONG_INLINE void unroll(F&& f) noexcept {
   unrollImpl(f, std::make_integer_sequence<int, N>{});
 }
 
-// One register block of C (RP packets Pk of rows x NC columns) = [C +] A B over the k columns of
-// A: RP * NC accumulators, RP packet loads and NC broadcasts per column of A. Nothing is packed:
+// One register block of C (RP packets Pk of rows x NC columns) = [C0 +] A B over the k columns of
+// A (C0: null, or the block's addend, laid out as C; C0 = C accumulates in place): RP * NC
+// accumulators, RP packet loads and NC broadcasts per column of A. Nothing is packed:
 // at the condensing's sizes both operands stay in L1. B's entries are only broadcast, so B may
 // as well be read transposed (TransB: C = [C +] A B' for B of NC x k), without a copy. Neg:
 // C = [C] - A B (A's packets negated as they are loaded, two negations per 12 FMAs).
 template <typename Pk, int RP, int NC, bool TransB = false, bool Neg = false>
-inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, double* C, int ldc,
-                    bool accumulate) noexcept {
+inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, const double* C0,
+                    double* C, int ldc) noexcept {
   using namespace Eigen::internal;
   constexpr int kS = int(sizeof(Pk) / sizeof(double));
   // Every access to the accumulators has a constant index (the loops over them are unrolled in
@@ -52,8 +53,7 @@ inline void blockNN(int k, const double* A, int lda, const double* B, int ldb, d
   // cycles per block on blocks of 16 columns.
   Pk c[RP][NC];
   unroll<NC>([&](auto j) {
-    unroll<RP>(
-        [&](auto r) { c[r][j] = accumulate ? ploadu<Pk>(C + j * ldc + r * kS) : pset1<Pk>(0.0); });
+    unroll<RP>([&](auto r) { c[r][j] = C0 ? ploadu<Pk>(C0 + j * ldc + r * kS) : pset1<Pk>(0.0); });
   });
   for (int l = 0; l < k; ++l) {
     Pk a[RP];
@@ -82,39 +82,39 @@ constexpr int kBlockCols = kP <= 4 ? 6 : 8;
 // The r remaining columns (1 <= r <= NC) as one block of r columns.
 template <typename Pk, int RP, int NC, bool TransB, bool Neg>
 inline void remainderCols(int r, int k, const double* A, int lda, const double* B, int ldb,
-                          double* C, int ldc, bool accumulate) noexcept {
+                          const double* C0, double* C, int ldc) noexcept {
   if constexpr (NC > 0) {
     if (r == NC)
-      blockNN<Pk, RP, NC, TransB, Neg>(k, A, lda, B, ldb, C, ldc, accumulate);
+      blockNN<Pk, RP, NC, TransB, Neg>(k, A, lda, B, ldb, C0, C, ldc);
     else
-      remainderCols<Pk, RP, NC - 1, TransB, Neg>(r, k, A, lda, B, ldb, C, ldc, accumulate);
+      remainderCols<Pk, RP, NC - 1, TransB, Neg>(r, k, A, lda, B, ldb, C0, C, ldc);
   }
 }
 
 // RP packets Pk of rows of C, all n columns, kBlockCols at a time.
 template <int RP, typename Pk = Packet, bool TransB = false, bool Neg = false>
-inline void rowBlockNN(int n, int k, const double* A, int lda, const double* B, int ldb, double* C,
-                       int ldc, bool accumulate) noexcept {
+inline void rowBlockNN(int n, int k, const double* A, int lda, const double* B, int ldb,
+                       const double* C0, double* C, int ldc) noexcept {
   const long jstep = TransB ? 1 : ldb;  // B's offset per column of C
   int j = 0;
   for (; j + kBlockCols <= n; j += kBlockCols)
-    blockNN<Pk, RP, kBlockCols, TransB, Neg>(k, A, lda, B + j * jstep, ldb, C + j * ldc, ldc,
-                                             accumulate);
+    blockNN<Pk, RP, kBlockCols, TransB, Neg>(k, A, lda, B + j * jstep, ldb,
+                                             C0 ? C0 + j * ldc : nullptr, C + j * ldc, ldc);
   if (j < n)
-    remainderCols<Pk, RP, kBlockCols - 1, TransB, Neg>(n - j, k, A, lda, B + j * jstep, ldb,
-                                                       C + j * ldc, ldc, accumulate);
+    remainderCols<Pk, RP, kBlockCols - 1, TransB, Neg>(
+        n - j, k, A, lda, B + j * jstep, ldb, C0 ? C0 + j * ldc : nullptr, C + j * ldc, ldc);
 }
 
 // The remaining rows [i, m) (fewer than a packet), scalar. Not inlined: inlined with the
 // constant sizes of one call site, GCC -O3 warns about iterations that the row blocks exclude.
 template <bool TransB, bool Neg = false>
 EIGEN_DONT_INLINE void tailRows(int i, int m, int n, int k, const double* A, int lda,
-                                const double* B, int ldb, double* C, int ldc,
-                                bool accumulate) noexcept {
+                                const double* B, int ldb, const double* C0, double* C,
+                                int ldc) noexcept {
   const long bl = TransB ? ldb : 1, bj = TransB ? 1 : ldb;  // strides of B along l and j
   for (; i < m; ++i)
     for (int j = 0; j < n; ++j) {
-      double s = accumulate ? C[i + j * ldc] : 0.0;
+      double s = C0 ? C0[i + j * ldc] : 0.0;
       for (int l = 0; l < k; ++l)
         s += (Neg ? -A[i + l * lda] : A[i + l * lda]) * B[l * bl + j * bj];
       C[i + j * ldc] = s;
@@ -154,17 +154,17 @@ inline int rowBlocks(int m, Block&& block) noexcept {
   return i;
 }
 
-// C = [C +] A B (TransB false) or A B' (true) by row blocks, as gemmNN / gemmNT describe; Neg:
-// C = [C] - A B (or A B').
+// C = [C0 +] A B (TransB false) or A B' (true) by row blocks, as gemmNN / gemmNT describe (C0:
+// null, or the addend with C's layout; C0 = C accumulates); Neg: C = [C0] - A B (or A B').
 template <bool TransB, bool Neg = false>
 inline void gemmNB(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
-                   double* C, int ldc, bool accumulate) noexcept {
+                   const double* C0, double* C, int ldc) noexcept {
   if (m <= 0 || n <= 0) return;
   const int i = rowBlocks(m, [&](auto rp, auto pk, int i0) {
-    rowBlockNN<decltype(rp)::value, decltype(pk), TransB, Neg>(n, k, A + i0, lda, B, ldb, C + i0,
-                                                               ldc, accumulate);
+    rowBlockNN<decltype(rp)::value, decltype(pk), TransB, Neg>(n, k, A + i0, lda, B, ldb,
+                                                               C0 ? C0 + i0 : nullptr, C + i0, ldc);
   });
-  if (i < m) tailRows<TransB, Neg>(i, m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  if (i < m) tailRows<TransB, Neg>(i, m, n, k, A, lda, B, ldb, C0, C, ldc);
 }
 }  // namespace kernel
 
@@ -172,7 +172,7 @@ inline void gemmNB(int m, int n, int k, const double* A, int lda, const double* 
 template <int = 0>
 EIGEN_DONT_INLINE void gemmNN(int m, int n, int k, const double* A, int lda, const double* B,
                               int ldb, double* C, int ldc, bool accumulate) noexcept {
-  kernel::gemmNB<false>(m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  kernel::gemmNB<false>(m, n, k, A, lda, B, ldb, accumulate ? C : nullptr, C, ldc);
 }
 
 /// C (m x n, ldc) = [C +] A B', A (m x k, lda), B (n x k, ldb): the condensing's products with
@@ -180,7 +180,15 @@ EIGEN_DONT_INLINE void gemmNN(int m, int n, int k, const double* A, int lda, con
 template <int = 0>
 EIGEN_DONT_INLINE void gemmNT(int m, int n, int k, const double* A, int lda, const double* B,
                               int ldb, double* C, int ldc, bool accumulate) noexcept {
-  kernel::gemmNB<true>(m, n, k, A, lda, B, ldb, C, ldc, accumulate);
+  kernel::gemmNB<true>(m, n, k, A, lda, B, ldb, accumulate ? C : nullptr, C, ldc);
+}
+
+/// C (m x n, ldc) = C0 + A B' with C0 laid out as C (same leading dimension, another matrix):
+/// the condensing's K_k = Z_k + [A B]'(W [A B]), which so needs no copy of Z_k into K_k first.
+template <int = 0>
+EIGEN_DONT_INLINE void gemmNTAdd(int m, int n, int k, const double* A, int lda, const double* B,
+                                 int ldb, const double* C0, double* C, int ldc) noexcept {
+  kernel::gemmNB<true>(m, n, k, A, lda, B, ldb, C0, C, ldc);
 }
 
 /// C (m x n, ldc) -= A B', A (m x k, lda), B (n x k, ldb): the Cholesky's panel update, whose B
@@ -188,7 +196,7 @@ EIGEN_DONT_INLINE void gemmNT(int m, int n, int k, const double* A, int lda, con
 template <int = 0>
 EIGEN_DONT_INLINE void gemmNTSub(int m, int n, int k, const double* A, int lda, const double* B,
                                  int ldb, double* C, int ldc) noexcept {
-  kernel::gemmNB<true, true>(m, n, k, A, lda, B, ldb, C, ldc, true);
+  kernel::gemmNB<true, true>(m, n, k, A, lda, B, ldb, C, C, ldc);
 }
 
 /// Structure of the `Rows` rows of a column-major block M (leading dimension ld, `cols`

@@ -1868,10 +1868,10 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
       fix(c, lbA_(c - n_), ubA_(c - n_), row_scale_(c - n_) == 0);
     }
   };
-  // Most entries are inactive and stay so: only a zero row or lo = hi changes them. Entries are
-  // screened eight at a time by a branch-free flag mask; without equalities and zero rows only
-  // the working set's own codes are screened (the gaps are prepareBounds', the rows' after the
-  // scaling, which may round two close bounds to one value). With a branch
+  // Most entries are inactive and stay so: only lo = hi changes them (a zero row changes only an
+  // active code). Entries are screened eight at a time by a branch-free flag mask; without
+  // equalities only the working set's own codes are screened (the gaps are prepareBounds', the
+  // rows' after the scaling, which may round two close bounds to one value). With a branch
   // per entry, mispredicted at every scattered working-set entry, this took 7.0 % of the ts2ms hot
   // solves' time (perf, Zen 2); screened, 3.6 %.
   auto screen = [&](int first, int count, auto&& flagged) {
@@ -1887,7 +1887,9 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
     for (; j < count; ++j)
       if (flagged(first + j)) visit(first + j);
   };
-  const bool plain = zero_rows_ == 0 && !tight_;
+  // A zero row changes only a code of the working set (to inactive): the working set's own
+  // entries cover it. Only an equality (lo = hi, tight_) can change an inactive entry.
+  const bool plain = !tight_;
   if (plain) {
     // Only the working set's entries: eight codes at a time, skipped when all are inactive
     // (kInactive is 0; an OR of the eight, which vectorises, where the flag mask took a compare
@@ -1908,7 +1910,7 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
     screen(0, n_, [&](int c) { return (int(ws_(c) != kInactive) | int(lb_(c) == ub_(c))) != 0; });
     screen(n_, m_, [&](int c) {
       const int i = c - n_;
-      return (int(ws_(c) != kInactive) | int(lbA_(i) == ubA_(i)) | int(row_scale_(i) == 0)) != 0;
+      return (int(ws_(c) != kInactive) | int(lbA_(i) == ubA_(i))) != 0;
     });
   }
   return unchanged;
