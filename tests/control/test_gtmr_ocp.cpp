@@ -117,6 +117,20 @@ void checkJacobians(const Ocp& ocp, unsigned seed) {
       EXPECT_EQ(J.row(i), e) << "stage row " << i << " is declared a unit row";
     }
     EXPECT_EQ(declared, 9 + kNu);
+    // The row-major forms (which the condensing uses) hold the same values, bit for bit, and
+    // residuals: the same code writes them.
+    Eigen::Matrix<double, kNr, kNdx + kNu, Eigen::RowMajor> Jrow =
+        Eigen::Matrix<double, kNr, kNdx + kNu, Eigen::RowMajor>::Constant(7.0);
+    Eigen::Matrix<double, kNr, 1> r_row;
+    ocp.stageResidual(0, x, u, p, r_row, Jrow);
+    EXPECT_TRUE((Jrow.array() == J.array()).all()) << "row-major stage Jacobian, trial " << trial;
+    EXPECT_TRUE((r_row.array() == r.array()).all()) << "row-major stage residual, trial " << trial;
+    Eigen::Matrix<double, kNrN, kNdx, Eigen::RowMajor> JNrow =
+        Eigen::Matrix<double, kNrN, kNdx, Eigen::RowMajor>::Constant(7.0);
+    Eigen::Matrix<double, kNrN, 1> rN_row;
+    ocp.terminalResidual(x, p, rN_row, JNrow);
+    EXPECT_TRUE((JNrow.array() == JN.array()).all()) << "row-major terminal Jacobian, " << trial;
+    EXPECT_TRUE((rN_row.array() == rN.array()).all()) << "row-major terminal residual, " << trial;
     for (int i = 0; i < kNrN; ++i) {
       if (unit_n[i] < 0) continue;
       Eigen::Matrix<double, 1, kNdx> e = Eigen::Matrix<double, 1, kNdx>::Zero();
@@ -131,6 +145,13 @@ void checkJacobians(const Ocp& ocp, unsigned seed) {
     EXPECT_LT(relErr(CN, CN_fd), 1e-6) << "terminal rows, trial " << trial;
   }
 }
+
+// The condensing takes the GTMR's residual Jacobians row-major (checked against the column-major
+// ones in checkJacobians); a problem without those members keeps the column-major path.
+static_assert(Condensing<GtmrOcp<4, 2, 20>>::kRowMajorResidual &&
+                  Condensing<GtmrOcp<4, 0, 10, true>>::kRowMajorResidual &&
+                  Condensing<GtmrOcp<6, 3, 20>>::kRowMajorResidual,
+              "GtmrOcp has the row-major residual members");
 
 TEST(GtmrOcp, QuadTwoPairsJacobiansMatchCentralDifferences) {
   const Gtmr<4> quad(presets::quadrotorX());

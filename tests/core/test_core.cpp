@@ -37,6 +37,8 @@ namespace {
 
 constexpr int kN = 20;
 using Problem = test::UnicycleProblem<kN>;
+static_assert(!Condensing<Problem>::kRowMajorResidual,
+              "the unicycle has only the column-major residual members (their path stays tested)");
 using State = test::Unicycle::State;
 using Input = test::Unicycle::Input;
 using Tangent = test::Unicycle::Tangent;
@@ -531,7 +533,8 @@ TEST(CoreKernels, GemvMatchesEigenOnEveryBlockShape) {
 // unit rows (also in columns no other row reaches), zero rows, columns only unit rows reach (a
 // tail, as for the GTMR's inputs, or scattered), no other rows at all, and a NaN, which must
 // reach Z. Z is written with a leading dimension of 23 and nothing outside its Cols x Cols block
-// may change.
+// may change. A third of the blocks are given row-major (a problem's optional row-major
+// residual Jacobian).
 template <int Rows, int Cols>
 double gaussNewtonWorst(std::mt19937& rng, int* nan_missed) {
   std::uniform_int_distribution<int> kind(0, 4), col(0, Cols - 1), pattern(0, 3);
@@ -571,8 +574,15 @@ double gaussNewtonWorst(std::mt19937& rng, int* nan_missed) {
         if (J(i, j) != 0.0) c = (c == -1 && J(i, j) == 1.0) ? j : -2;
       declared[i] = (c >= 0 && (i + t) % 2 == 0) ? c : -1;
     }
-    detail::gaussNewtonProduct<Rows, Cols>(J, w, r, Zs.data(), 23, g.data(),
-                                           t % 2 == 1 ? declared : nullptr);
+    // Every third block row-major (the rows copied, not gathered; scanned by rowStructureT).
+    if (t % 3 == 0) {
+      const Eigen::Matrix<double, Rows, Cols, Eigen::RowMajor> Jrow = J;
+      detail::gaussNewtonProduct<Rows, Cols>(Jrow, w, r, Zs.data(), 23, g.data(),
+                                             t % 2 == 1 ? declared : nullptr);
+    } else {
+      detail::gaussNewtonProduct<Rows, Cols>(J, w, r, Zs.data(), 23, g.data(),
+                                             t % 2 == 1 ? declared : nullptr);
+    }
     if (with_nan) {
       if (Zs.topLeftCorner(Cols, Cols).allFinite()) ++*nan_missed;
       continue;

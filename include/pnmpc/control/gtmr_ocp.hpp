@@ -88,6 +88,8 @@ class GtmrOcp {
   using Vec = Eigen::Matrix<double, R, 1>;
   template <int R, int C>
   using Mat = Eigen::Matrix<double, R, C>;
+  template <int R, int C>
+  using RowMat = Eigen::Matrix<double, R, C, (C > 1 ? Eigen::RowMajor : Eigen::ColMajor)>;
 
   /// Invariant: one camera per pair index in range; FoV and extrinsics cached per pair.
   GtmrOcp(const Model& model, double dt, int substeps, const GtmrWeights& weights,
@@ -190,11 +192,13 @@ class GtmrOcp {
 
   /// Output-map residual (6) and its Jacobian in the tangent space (no input block), in the first
   /// kNo entries of r and rows of J; J's other rows are set to zero (the stage residual's input
-  /// rows: written in place, with no copy of the output block).
-  template <int Rows>
-  void outputResidual(const State& x, const Param& p, Vec<Rows>& r,
-                      Mat<Rows, kNdx>& J) const noexcept {
+  /// rows: written in place, with no copy of the output block). J: Rows x kNdx, a matrix of
+  /// either storage order or the state columns of the row-major [J_r_x J_r_u].
+  template <int Rows, class JX>
+  void outputResidual(const State& x, const Param& p, Vec<Rows>& r, JX& J) const noexcept {
     static_assert(Rows >= kNo, "outputResidual writes kNo rows");
+    static_assert(int(JX::RowsAtCompileTime) == Rows && int(JX::ColsAtCompileTime) == kNdx,
+                  "outputResidual: J is Rows x kNdx");
     J.setZero();
     r.template segment<3>(0) = x.template segment<3>(Model::kP) - p.template segment<3>(kPp);
     J.template block<3, 3>(0, Model::kDp).setIdentity();
@@ -242,6 +246,20 @@ class GtmrOcp {
   }
   void terminalResidual(const State& x, const Param& p, Vec<kNrN>& r,
                         Mat<kNrN, kNdx>& J_r_x) const noexcept {
+    outputResidual(x, p, r, J_r_x);
+  }
+  /// The same with the Jacobians row-major, [J_r_x J_r_u] in one matrix (core/ocp.hpp's optional
+  /// form, which the condensing uses).
+  void stageResidual(int /*k*/, const State& x, const Input& u, const Param& p, Vec<kNr>& r,
+                     RowMat<kNr, kNdx + kNu>& J_r) const noexcept {
+    auto J_r_x = J_r.template leftCols<kNdx>();
+    outputResidual(x, p, r, J_r_x);
+    r.template tail<NumRotors>() = u;
+    J_r.template block<kNo, kNu>(0, kNdx).setZero();
+    J_r.template block<NumRotors, kNu>(kNo, kNdx).setIdentity();
+  }
+  void terminalResidual(const State& x, const Param& p, Vec<kNrN>& r,
+                        RowMat<kNrN, kNdx>& J_r_x) const noexcept {
     outputResidual(x, p, r, J_r_x);
   }
   /// The residual rows that are unit rows at every point (core/ocp.hpp): the position, velocity

@@ -40,6 +40,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "pnmpc/core/integrator.hpp"
@@ -62,8 +63,11 @@ namespace detail {
 /// stageUnitRows / terminalUnitRows, core/ocp.hpp): declared_unit[i] = c says row i is e_c', -1
 /// says nothing; the row scan (detail::rowStructure, about 200 cycles for the GTMR's 22 x 20) is
 /// then skipped and undeclared rows take the general path.
-template <int Rows, int Cols>
-void gaussNewtonProduct(const Eigen::Matrix<double, Rows, Cols>& J,
+/// J may be row-major (a problem's optional row-major residual Jacobian, core/ocp.hpp): its rows
+/// are then contiguous, and gathering one is a packet copy instead of Cols strided loads (the
+/// seed's 9 non-unit rows of 20: about 130 TSC cycles per node).
+template <int Rows, int Cols, int Options>
+void gaussNewtonProduct(const Eigen::Matrix<double, Rows, Cols, Options>& J,
                         const Eigen::Matrix<double, Rows, 1>& w,
                         const Eigen::Matrix<double, Rows, 1>& r, double* Z, int ldz, double* g,
                         const int* declared_unit = nullptr) noexcept {
@@ -73,7 +77,10 @@ void gaussNewtonProduct(const Eigen::Matrix<double, Rows, Cols>& J,
   int scanned[Rows], reach[Rows];
   const int* unit = declared_unit;
   if (unit == nullptr) {
-    rowStructure<Rows>(J.data(), Rows, Cols, scanned, reach);
+    if constexpr (bool(Options & Eigen::RowMajor))
+      rowStructureT<Rows>(J.data(), Cols, Cols, scanned, reach);
+    else
+      rowStructure<Rows>(J.data(), Rows, Cols, scanned, reach);
     unit = scanned;
   }
   for (int i = 0; i < Rows; ++i) {
@@ -111,11 +118,31 @@ class Condensing {
   using Vec = Eigen::Matrix<double, R, 1>;
   template <int R, int C>
   using Mat = Eigen::Matrix<double, R, C>;
+  template <int R, int C>
+  using RowMat = typename Dims::template RowMat<R, C>;
   using MatrixX = Eigen::MatrixXd;
   using RowMatrixX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   using VectorX = Eigen::VectorXd;
 
   static constexpr int kNz = kNdx + kNu;  ///< (dx, du) of one node
+
+ private:
+  // Whether the problem has the optional row-major residual members (core/ocp.hpp).
+  template <class P>
+  static auto rowMajorResidual(const P& p, int) noexcept
+      -> decltype(p.stageResidual(0, std::declval<const State&>(), std::declval<const Input&>(),
+                                  std::declval<const Param&>(), std::declval<Vec<kNr>&>(),
+                                  std::declval<RowMat<kNr, kNz>&>()),
+                  p.terminalResidual(std::declval<const State&>(), std::declval<const Param&>(),
+                                     std::declval<Vec<kNrN>&>(),
+                                     std::declval<RowMat<kNrN, kNdx>&>()),
+                  std::true_type());
+  template <class P>
+  static std::false_type rowMajorResidual(const P&, long) noexcept;
+
+ public:
+  static constexpr bool kRowMajorResidual =
+      decltype(rowMajorResidual(std::declval<const Problem&>(), 0))::value;
 
   /// Per-node linearisation (tangent space), fixed-size blocks, column-major but for [A B]: it
   /// is row-major, i.e. its data are [A B]' column-major (kNz x kNdx, leading dimension kNz), so
@@ -194,15 +221,23 @@ class Condensing {
       rk4.integrate(xs[k], us[k], xn, n.AB);
       model.difference(xn, xs[k + 1], n.d);
       Vec<kNr> r, w;
-      Mat<kNr, kNdx> Jx;
-      Mat<kNr, kNu> Ju;
-      problem.stageResidual(k, xs[k], us[k], ps[k], r, Jx, Ju);
-      problem.stageWeights(k, w);
-      Mat<kNr, kNz> J;
-      J.template leftCols<kNdx>() = Jx;
-      J.template rightCols<kNu>() = Ju;
-      detail::gaussNewtonProduct<kNr, kNz>(J, w, r, n.Z.data(), kNz, n.g.data(),
-                                           declared ? unit_stage : nullptr);  // J'WJ, J'Wr
+      if constexpr (kRowMajorResidual) {
+        RowMat<kNr, kNz> J;
+        problem.stageResidual(k, xs[k], us[k], ps[k], r, J);
+        problem.stageWeights(k, w);
+        detail::gaussNewtonProduct(J, w, r, n.Z.data(), kNz, n.g.data(),
+                                   declared ? unit_stage : nullptr);  // J'WJ, J'Wr
+      } else {
+        Mat<kNr, kNdx> Jx;
+        Mat<kNr, kNu> Ju;
+        problem.stageResidual(k, xs[k], us[k], ps[k], r, Jx, Ju);
+        problem.stageWeights(k, w);
+        Mat<kNr, kNz> J;
+        J.template leftCols<kNdx>() = Jx;
+        J.template rightCols<kNu>() = Ju;
+        detail::gaussNewtonProduct(J, w, r, n.Z.data(), kNz, n.g.data(),
+                                   declared ? unit_stage : nullptr);  // J'WJ, J'Wr
+      }
       n.Z.diagonal().template tail<kNu>().array() += regularisation;
       n.q = n.g.template head<kNdx>();
       n.r = n.g.template tail<kNu>();
@@ -219,11 +254,19 @@ class Condensing {
     }
     Node& t = nodes_[kN];
     Vec<kNrN> r, w;
-    Mat<kNrN, kNdx> Jx;
-    problem.terminalResidual(xs[kN], ps[kN], r, Jx);
-    problem.terminalWeights(w);
-    detail::gaussNewtonProduct<kNrN, kNdx>(Jx, w, r, t.Z.data(), kNz, t.q.data(),
-                                           declared ? unit_terminal : nullptr);
+    if constexpr (kRowMajorResidual) {
+      RowMat<kNrN, kNdx> Jx;
+      problem.terminalResidual(xs[kN], ps[kN], r, Jx);
+      problem.terminalWeights(w);
+      detail::gaussNewtonProduct(Jx, w, r, t.Z.data(), kNz, t.q.data(),
+                                 declared ? unit_terminal : nullptr);
+    } else {
+      Mat<kNrN, kNdx> Jx;
+      problem.terminalResidual(xs[kN], ps[kN], r, Jx);
+      problem.terminalWeights(w);
+      detail::gaussNewtonProduct(Jx, w, r, t.Z.data(), kNz, t.q.data(),
+                                 declared ? unit_terminal : nullptr);
+    }
     t.K = t.Z;
     cost += 0.5 * (r.array().square() * w.array()).sum();
     problem.terminalConstraints(xs[kN], ps[kN], cN_, loN_, hiN_, CxN_);

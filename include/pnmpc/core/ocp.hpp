@@ -41,6 +41,13 @@
 //   tests check its declaration against its Jacobians.
 //   void stageUnitRows(int* unit) const noexcept;      // kNr entries
 //   void terminalUnitRows(int* unit) const noexcept;   // kNrN entries
+//   optional: the residual Jacobians row-major, [J_r_x J_r_u] in one matrix (RowMat of
+//   OcpDims), with the values of the column-major members; the Gauss-Newton product then
+//   copies the residual rows it multiplies instead of gathering them entry by entry:
+//   void stageResidual(int k, const State& x, const Input& u, const Param& p, Vec<kNr>& r,
+//                      RowMat<kNr, kNdx + kNu>& J_r) const noexcept;
+//   void terminalResidual(const State& x, const Param& p, Vec<kNrN>& r,
+//                         RowMat<kNrN, kNdx>& J_r) const noexcept;
 //
 // The Model also provides x ⊞ dx and x1 ⊟ x0 (static or member functions):
 //   void retract(const State& x, const Tangent& dx, State& out) const noexcept;
@@ -78,6 +85,9 @@ struct OcpDims {
   using Vec = Eigen::Matrix<double, R, 1>;
   template <int R, int C>
   using Mat = Eigen::Matrix<double, R, C>;
+  /// Row-major (Eigen: a single column stays column-major).
+  template <int R, int C>
+  using RowMat = Eigen::Matrix<double, R, C, (C > 1 ? Eigen::RowMajor : Eigen::ColMajor)>;
   using State = typename Model::State;
   using Input = typename Model::Input;
   using Tangent = Vec<kNdx>;
