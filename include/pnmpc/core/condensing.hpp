@@ -40,6 +40,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -221,22 +222,23 @@ class Condensing {
       rk4.integrate(xs[k], us[k], xn, n.AB);
       model.difference(xn, xs[k + 1], n.d);
       Vec<kNr> r, w;
+      problem.stageWeights(k, w);
+      const auto product = [&](const auto& J) {  // J'WJ, J'Wr
+        detail::gaussNewtonProduct(J, w, r, n.Z.data(), kNz, n.g.data(),
+                                   declared ? unit_stage : nullptr);
+      };
       if constexpr (kRowMajorResidual) {
         RowMat<kNr, kNz> J;
         problem.stageResidual(k, xs[k], us[k], ps[k], r, J);
-        problem.stageWeights(k, w);
-        detail::gaussNewtonProduct(J, w, r, n.Z.data(), kNz, n.g.data(),
-                                   declared ? unit_stage : nullptr);  // J'WJ, J'Wr
+        product(J);
       } else {
         Mat<kNr, kNdx> Jx;
         Mat<kNr, kNu> Ju;
         problem.stageResidual(k, xs[k], us[k], ps[k], r, Jx, Ju);
-        problem.stageWeights(k, w);
         Mat<kNr, kNz> J;
         J.template leftCols<kNdx>() = Jx;
         J.template rightCols<kNu>() = Ju;
-        detail::gaussNewtonProduct(J, w, r, n.Z.data(), kNz, n.g.data(),
-                                   declared ? unit_stage : nullptr);  // J'WJ, J'Wr
+        product(J);
       }
       n.Z.diagonal().template tail<kNu>().array() += regularisation;
       n.q = n.g.template head<kNdx>();
@@ -254,19 +256,11 @@ class Condensing {
     }
     Node& t = nodes_[kN];
     Vec<kNrN> r, w;
-    if constexpr (kRowMajorResidual) {
-      RowMat<kNrN, kNdx> Jx;
-      problem.terminalResidual(xs[kN], ps[kN], r, Jx);
-      problem.terminalWeights(w);
-      detail::gaussNewtonProduct(Jx, w, r, t.Z.data(), kNz, t.q.data(),
-                                 declared ? unit_terminal : nullptr);
-    } else {
-      Mat<kNrN, kNdx> Jx;
-      problem.terminalResidual(xs[kN], ps[kN], r, Jx);
-      problem.terminalWeights(w);
-      detail::gaussNewtonProduct(Jx, w, r, t.Z.data(), kNz, t.q.data(),
-                                 declared ? unit_terminal : nullptr);
-    }
+    problem.terminalWeights(w);
+    std::conditional_t<kRowMajorResidual, RowMat<kNrN, kNdx>, Mat<kNrN, kNdx>> Jx;
+    problem.terminalResidual(xs[kN], ps[kN], r, Jx);
+    detail::gaussNewtonProduct(Jx, w, r, t.Z.data(), kNz, t.q.data(),
+                               declared ? unit_terminal : nullptr);
     t.K = t.Z;
     cost += 0.5 * (r.array().square() * w.array()).sum();
     problem.terminalConstraints(xs[kN], ps[kN], cN_, loN_, hiN_, CxN_);
