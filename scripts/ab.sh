@@ -5,6 +5,7 @@
 # sees 2-3 % changes that alternate runs of two bench_controller binaries cannot.
 #   scripts/ab.sh REV [CONFIG...]    CONFIG: quad1_20 quad2_20 hexa3_20 seed (default: all)
 #   PNMPC_AB_STEPS=3000 (steps per configuration), PNMPC_AB_DIR=/tmp/pnmpc-ab (build folder),
+#   PNMPC_AB_CPU=0 (run pinned to that CPU; the build is not),
 #   PNMPC_AB_B=REV2: side B from that revision instead of the working tree (PNMPC_AB_B=REV gives
 #   the harness's own bias: about 1.00, p10-p90 0.9-1.1 per step on the shared host).
 # A revision's library headers come from `git archive REV include` and its objects are kept
@@ -60,4 +61,10 @@ objs=()
 for c in "${configs[@]}"; do objs+=("$tree_a/a_$c.o" "$obj_b/b_$c.o"); done
 "$cxx" "${flags[@]}" -DPNMPC_AB_CONFIGS="$list" -I"$root/benchmarks/ab" \
   "$root/benchmarks/ab/ab_main.cpp" "${objs[@]}" -lbenchmark -lpthread -o "$dir/ab_main"
-"$dir/ab_main" "${PNMPC_AB_STEPS:-3000}"
+# PNMPC_AB_CPU=N pins the run to CPU N (taskset): on a host whose CPUs differ in speed (the
+# session 18-21 VM: CPU 1 about 25 % slower) an unpinned run mixes them.
+if [ -n "${PNMPC_AB_CPU:-}" ]; then
+  taskset -c "$PNMPC_AB_CPU" "$dir/ab_main" "${PNMPC_AB_STEPS:-3000}"
+else
+  "$dir/ab_main" "${PNMPC_AB_STEPS:-3000}"
+fi
