@@ -52,9 +52,8 @@ void BM_HostJitter(benchmark::State& state) {
     t.push_back(dt);
   }
   const double run_ms = us(start, Clock::now()) * 1e-3;
-  std::vector<double> sorted = t;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = percentileOfSorted(sorted, 0.5);
+  reportPercentiles(state, t, "work");  // sorts t
+  const double median = percentileOfSorted(t, 0.5);
   int hits = 0;
   double excess = 0.0;
   for (double v : t)
@@ -65,7 +64,6 @@ void BM_HostJitter(benchmark::State& state) {
   state.counters["hit_percent"] = 100.0 * hits / double(std::max<std::size_t>(1, t.size()));
   state.counters["hits_per_ms"] = hits / std::max(run_ms, 1e-3);
   state.counters["excess_mean_us"] = hits > 0 ? excess / hits : 0.0;
-  reportPercentiles(state, t, "work");
 }
 
 }  // namespace

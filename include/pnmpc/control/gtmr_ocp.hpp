@@ -89,7 +89,7 @@ class GtmrOcp {
   template <int R, int C>
   using Mat = Eigen::Matrix<double, R, C>;
   template <int R, int C>
-  using RowMat = Eigen::Matrix<double, R, C, (C > 1 ? Eigen::RowMajor : Eigen::ColMajor)>;
+  using RowMat = RowMajorMatrix<R, C>;
 
   /// Invariant: one camera per pair index in range; FoV and extrinsics cached per pair.
   GtmrOcp(const Model& model, double dt, int substeps, const GtmrWeights& weights,

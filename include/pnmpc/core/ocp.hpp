@@ -63,6 +63,11 @@
 
 namespace pnmpc {
 
+/// R x C, row-major (Eigen: a single column stays column-major): the optional row-major residual
+/// Jacobians of a problem (above).
+template <int R, int C>
+using RowMajorMatrix = Eigen::Matrix<double, R, C, (C > 1 ? Eigen::RowMajor : Eigen::ColMajor)>;
+
 /// Compile-time sizes of a Problem, gathered in one place.
 template <class Problem>
 struct OcpDims {
@@ -85,9 +90,8 @@ struct OcpDims {
   using Vec = Eigen::Matrix<double, R, 1>;
   template <int R, int C>
   using Mat = Eigen::Matrix<double, R, C>;
-  /// Row-major (Eigen: a single column stays column-major).
   template <int R, int C>
-  using RowMat = Eigen::Matrix<double, R, C, (C > 1 ? Eigen::RowMajor : Eigen::ColMajor)>;
+  using RowMat = RowMajorMatrix<R, C>;
   using State = typename Model::State;
   using Input = typename Model::Input;
   using Tangent = Vec<kNdx>;

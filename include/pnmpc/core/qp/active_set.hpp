@@ -1887,8 +1887,6 @@ bool ActiveSetQp<NV, NC, Scalar>::sanitiseWorkingSet() noexcept {
     for (; j < count; ++j)
       if (flagged(first + j)) visit(first + j);
   };
-  // A zero row changes only a code of the working set (to inactive): the working set's own
-  // entries cover it. Only an equality (lo = hi, tight_) can change an inactive entry.
   const bool plain = !tight_;
   if (plain) {
     // Only the working set's entries: eight codes at a time, skipped when all are inactive
