@@ -225,9 +225,10 @@ inline const std::vector<Eigen::Vector3d>& quadMarkers() {
 }
 
 template <int P, int N>
-void BM_QuadPairs(benchmark::State& state) {
+void BM_QuadPairs(benchmark::State& state, QpStart start = QpStart::Factored) {
   using C = PerceptiveController<4, P, N>;
-  const typename C::Config cfg = quadConfig<P, N>();
+  typename C::Config cfg = quadConfig<P, N>();
+  cfg.rti.qp_start = start;
   runLoop<C>(state, cfg, quadMarkers(), hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 

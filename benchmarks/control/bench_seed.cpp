@@ -9,13 +9,23 @@ void BM_SeedQuad(benchmark::State& state) {
   runLoop<C>(state, seedConfig(), {}, hoverAt(1.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 
-// The same with QpStart::Warm: no predictive QP in prepare(); feedback() factorises H and starts
-// from the last working set (as an RTI whose QP is all in the feedback phase). Hot (the default)
-// buys a shorter feedback() with a second QP solve per step.
+// The same with QpStart::Warm: nothing of the QP in prepare(); feedback() factorises H and starts
+// from the last working set (as an RTI whose QP is all in the feedback phase). Factored (the
+// default) factorises in prepare() and leaves feedback() the vectors.
 void BM_SeedQuadWarm(benchmark::State& state) {
   using C = PerceptiveController<4, 0, 10, true>;
   auto cfg = seedConfig();
   cfg.rti.qp_start = QpStart::Warm;
+  runLoop<C>(state, cfg, {}, hoverAt(1.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
+}
+
+// The same with QpStart::Hot: prepare() solves the predictive QP (dx0 = 0) after factorising;
+// feedback() starts from its working set (two QP solves per step, the working-set changes
+// before the measurement).
+void BM_SeedQuadHot(benchmark::State& state) {
+  using C = PerceptiveController<4, 0, 10, true>;
+  auto cfg = seedConfig();
+  cfg.rti.qp_start = QpStart::Hot;
   runLoop<C>(state, cfg, {}, hoverAt(1.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 
@@ -32,4 +42,5 @@ using namespace pnmpc::bench;
 
 PNMPC_LOOP_BENCHMARK(BM_SeedQuad);
 PNMPC_LOOP_BENCHMARK(BM_SeedQuadWarm);
+PNMPC_LOOP_BENCHMARK(BM_SeedQuadHot);
 PNMPC_LOOP_BENCHMARK(BM_SeedParts);

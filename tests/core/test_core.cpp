@@ -775,6 +775,48 @@ TEST(CoreRti, HotStartUsesFewerQpIterationsThanCold) {
   EXPECT_LT(iters[1], iters[2]);
 }
 
+// QpStart::Factored: prepare() only factorises (no predictive QP iterations); feedback() makes
+// every working-set change and solves the same QP as Hot's feedback (a strictly convex QP: one
+// solution), so the two closed loops give the same commands to round-off.
+TEST(CoreRti, FactoredStartGivesTheHotStartsCommandsWithOneSolvePerStep) {
+  const Problem prob;
+  RtiSettings s_hot, s_fac;
+  s_hot.qp_start = QpStart::Hot;
+  s_fac.qp_start = QpStart::Factored;
+  RtiSolver<Problem> hot(prob, s_hot), fac(prob, s_fac);
+  setAllParams(hot, detourParam());
+  setAllParams(fac, detourParam());
+  State x = test::Unicycle::makeState(0, 0, 0, 0);
+  hot.initialize(x, Input::Zero());
+  fac.initialize(x, Input::Zero());
+  const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
+  int hot_prepare = 0, hot_feedback = 0, fac_feedback = 0, fac_changing = 0;
+  double worst = 0.0;
+  for (int i = 0; i < 80; ++i) {
+    ASSERT_EQ(hot.prepare(), Status::Solved);
+    ASSERT_EQ(fac.prepare(), Status::Solved);
+    EXPECT_EQ(fac.info().prepare_qp_iterations, 0);
+    Input u_hot, u_fac;
+    ASSERT_EQ(hot.feedback(x, u_hot), Status::Solved) << i;
+    ASSERT_EQ(fac.feedback(x, u_fac), Status::Solved) << i;
+    EXPECT_TRUE(fac.core().qp().info().factorisation_reused) << i;
+    hot_prepare += hot.info().prepare_qp_iterations;
+    hot_feedback += hot.info().qp_iterations;
+    fac_feedback += fac.info().qp_iterations;
+    fac_changing += fac.info().qp_iterations > 0 ? 1 : 0;
+    worst = std::max(worst, (u_hot - u_fac).lpNorm<Eigen::Infinity>());
+    State xn;
+    plant.integrate(x, u_hot, xn);  // both follow the same plant state
+    x = xn;
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(fac_changing, 3);  // the working set changes in the factored feedback
+  std::printf(
+      "QP iterations over 80 steps: hot %d in prepare + %d in feedback, factored %d in "
+      "feedback (%d steps with changes); commands within %.1e\n",
+      hot_prepare, hot_feedback, fac_feedback, fac_changing, worst);
+}
+
 // Moving at 1 m/s, 5 cm from an obstacle: no admissible deceleration or turn avoids it.
 State collisionCourse() { return test::Unicycle::makeState(1.2, 0, 0, 1.0); }
 Param smallObstacle() { return Problem::param(3.0, 0.0, 0.0, 0.0, 1.5, 0.0, 0.25); }
@@ -919,7 +961,9 @@ TEST(CoreLoop, PrepareFeedbackAndSqpAllocateNothing) {
   test::AllocationCounter counter;
   Eigen::internal::set_is_malloc_allowed(false);
   int solved = 0;
+  const QpStart modes[4] = {QpStart::Hot, QpStart::Factored, QpStart::Warm, QpStart::Cold};
   for (int i = 0; i < 40; ++i) {
+    rti.setQpStart(modes[i / 10]);
     rti.prepare();
     Input u;
     solved += rti.feedback(x, u) == Status::Solved;

@@ -367,9 +367,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     checkStatus(solver, q, hot, false);
   }
 
-  // Warm solve: new factorisation, the working set of the hot solve.
+  // Warm solve: new factorisation, the working set of the hot solve. A copy of the solver takes
+  // the same problem in two parts (factor(), then solveHot() with the same vectors): the same
+  // status, and at Optimal the same point bit for bit.
+  pnmpc::qp::ActiveSetQp<> split = solver;
   const QpStatus warm = solveNew();
   checkStatus(solver, q, warm, true);
+  const QpStatus factored = q.row_major ? split.factor(q.H, q.h, Ar, q.lb, q.ub, q.lbA, q.ubA)
+                                        : split.factor(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+  if (factored != QpStatus::Optimal) {
+    if (factored != warm) finding("factor() fails where solve() does not", q, factored);
+    if (split.solveHot(q.h, q.lb, q.ub, q.lbA, q.ubA) != QpStatus::InvalidInput)
+      finding("hot start after a failed factor()", q, factored);
+  } else {
+    const QpStatus second = split.solveHot(q.h, q.lb, q.ub, q.lbA, q.ubA);
+    if (second != warm) finding("factor() + solveHot() ends otherwise than solve()", q, second);
+    if (warm == QpStatus::Optimal && !(split.primal() == solver.primal()))
+      finding("factor() + solveHot() reaches another point than solve()", q, second,
+              &split.primal());
+  }
   // PNMPC_FUZZ_STATS=1: one line per input (replay a corpus to see which statuses it reaches).
   static const bool stats = std::getenv("PNMPC_FUZZ_STATS") != nullptr;
   if (stats) {

@@ -1,5 +1,5 @@
-// solve() and solveHot() allocate nothing: checked with Eigen's runtime malloc guard and with a
-// counter of every call into malloc, for dynamic and fixed sizes.
+// solve(), factor() and solveHot() allocate nothing: checked with Eigen's runtime malloc guard and
+// with a counter of every call into malloc, for dynamic and fixed sizes.
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <gtest/gtest.h>
 
@@ -20,11 +20,15 @@ void expectNoAllocation(Solver& solver, const Data& d, const Data& d2) {
   const QpStatus a = solver.solve(d.H, d.h, d.A, d.lb, d.ub, d.lbA, d.ubA);         // cold
   const QpStatus b = solver.solve(d2.H, d2.h, d2.A, d2.lb, d2.ub, d2.lbA, d2.ubA);  // warm
   const QpStatus c = solver.solveHot(0.5 * d2.h, d2.lb, d2.ub, d2.lbA, d2.ubA);     // hot
+  const QpStatus f = solver.factor(d.H, d.h, d.A, d.lb, d.ub, d.lbA, d.ubA);        // factors
+  const QpStatus g = solver.solveHot(d.h, d.lb, d.ub, d.lbA, d.ubA);                // from them
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(counter.count(), 0);
   EXPECT_EQ(a, QpStatus::Optimal);
   EXPECT_EQ(b, QpStatus::Optimal);
   EXPECT_EQ(c, QpStatus::Optimal);
+  EXPECT_EQ(f, QpStatus::Optimal);
+  EXPECT_EQ(g, QpStatus::Optimal);
 }
 
 TEST(QpAllocation, TheCounterSeesAnAllocation) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -14,6 +15,92 @@
 
 namespace pnmpc::qp {
 namespace {
+
+// factor() then solveHot() is solve() split in two: along drifting sequences (new H and A every
+// step; the vectors factor() gets are not those the hot start solves with) it reaches the same
+// point by the same iterations as a solve() from the same working set, bit for bit, for
+// positive definite H and for semidefinite H (regularised, proximal iterations), and the same
+// status when the drift makes the rows infeasible. A factor() that fails leaves no factors.
+TEST(QpWarmStart, FactorThenHotStartIsSolveInTwoParts) {
+  std::mt19937 rng(20261222);
+  std::normal_distribution<double> N01;
+  int solved = 0, regularised = 0, infeasible = 0, changed = 0;
+  for (int seq = 0; seq < 80; ++seq) {
+    const int n = std::uniform_int_distribution<int>(3, 40)(rng);
+    const int m = std::uniform_int_distribution<int>(0, 2 * n)(rng);
+    test::RandomQp q = test::makeRandomQp(rng, n, m, 0.6);
+    const bool semidefinite = seq % 3 == 0;  // rank n / 2 along the whole sequence
+    Eigen::MatrixXd B(n, std::max(1, n / 2));
+    for (int i = 0; i < B.size(); ++i) B.data()[i] = N01(rng);
+    if (semidefinite) q.H = B * B.transpose() / n;
+    ActiveSetQp<> whole(n, m), split(n, m);
+    ASSERT_EQ(whole.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA),
+              split.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA));
+    for (int step = 0; step < 12; ++step) {
+      // New matrices, and the vectors factor() sees ("predicted")...
+      if (semidefinite) {
+        B += 0.05 * Eigen::MatrixXd::NullaryExpr(B.rows(), B.cols(), [&] { return N01(rng); });
+        q.H = B * B.transpose() / n;
+      } else {
+        Eigen::MatrixXd E = 0.05 * Eigen::MatrixXd::NullaryExpr(n, n, [&] { return N01(rng); });
+        q.H += E * E.transpose();
+      }
+      if (m > 0) q.A += 0.02 * Eigen::MatrixXd::NullaryExpr(m, n, [&] { return N01(rng); });
+      test::RandomQp p = q;
+      for (int i = 0; i < n; ++i) q.h(i) += 0.3 * N01(rng);
+      // ... then those solveHot() gets ("measured"): h and every bound moved again.
+      const double spread = step == 11 && seq % 5 == 0 ? 50.0 : 0.05;  // sometimes infeasible
+      for (int i = 0; i < n; ++i) {
+        const double s = 0.05 * N01(rng);
+        q.lb(i) += s;
+        q.ub(i) += s;
+      }
+      for (int i = 0; i < m; ++i) {
+        const double s = spread * N01(rng);
+        q.lbA(i) += s;
+        q.ubA(i) += s;
+      }
+      const QpStatus st_whole = whole.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA);
+      ASSERT_EQ(split.factor(q.H, p.h, q.A, p.lb, p.ub, p.lbA, p.ubA), QpStatus::Optimal);
+      const QpStatus st_split = split.solveHot(q.h, q.lb, q.ub, q.lbA, q.ubA);
+      ASSERT_EQ(st_split, st_whole) << "sequence " << seq << " step " << step;
+      EXPECT_TRUE(split.info().factorisation_reused) << seq << " " << step;
+      EXPECT_EQ(split.info().iterations, whole.info().iterations) << seq << " " << step;
+      EXPECT_EQ(split.info().regularisation, whole.info().regularisation);
+      EXPECT_EQ((split.primal() - whole.primal()).lpNorm<Eigen::Infinity>(), 0.0)
+          << seq << " " << step;
+      for (int c = 0; c < n + m; ++c)
+        ASSERT_EQ(split.workingSet()(c), whole.workingSet()(c)) << seq << " " << step;
+      if (st_whole == QpStatus::Optimal) {
+        ++solved;
+        regularised += whole.info().regularisation > 0 ? 1 : 0;
+        changed += whole.info().iterations > 0 ? 1 : 0;
+        EXPECT_LT(test::independentKkt(q, split), 1e-8) << seq << " " << step;
+      } else {
+        ++infeasible;
+        break;  // the working sets after a failure are not compared further
+      }
+    }
+  }
+  EXPECT_GT(solved, 550);
+  EXPECT_GT(regularised, 150);
+  EXPECT_GT(changed, 400);
+  EXPECT_GT(infeasible, 5);
+  std::printf(
+      "factor + hot start vs solve: %d solved (%d regularised, %d with iterations), %d "
+      "infeasible, all bit for bit\n",
+      solved, regularised, changed, infeasible);
+
+  // A factor() that fails (a non-finite H) leaves nothing a hot start could use.
+  const int n = 6, m = 4;
+  test::RandomQp q = test::makeRandomQp(rng, n, m);
+  ActiveSetQp<> s(n, m);
+  ASSERT_EQ(s.solve(q.H, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::Optimal);
+  Eigen::MatrixXd bad = q.H;
+  bad(2, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(s.factor(bad, q.h, q.A, q.lb, q.ub, q.lbA, q.ubA), QpStatus::InvalidInput);
+  EXPECT_EQ(s.solveHot(q.h, q.lb, q.ub, q.lbA, q.ubA), QpStatus::InvalidInput);
+}
 
 TEST(QpWarmStart, PerturbedSequencesNeedFewerIterationsWithTheSameSolutions) {
   std::mt19937 rng(51);

@@ -3,11 +3,13 @@
 //
 //   prepare():   shift the plan by one interval (if a feedback happened since), linearise every
 //                node, condense (matrix phase, h0, bounds), and with QpStart::Hot solve the QP
-//                for the predicted state (dx0 = 0) to factorise H and refresh the working set.
+//                for the predicted state (dx0 = 0) to factorise H and refresh the working set;
+//                with QpStart::Factored only factorise H and the last working set.
 //   feedback(x0): dx0 = x0 ⊟ xbar_0, h = h0 + Hx0 dx0, bounds b0 + Cx0 dx0 (by propagating dx0),
-//   the QP (hot:
-//                vectors only; warm: new matrices from the stored working set; cold: empty
-//                working set), softened QP if the hard one is infeasible, expansion, full step.
+//   the QP (hot and
+//                factored: vectors only; warm: new matrices from the stored working set; cold:
+//                empty working set), softened QP if the hard one is infeasible, expansion, full
+//                step.
 //
 // Bad input: a non-finite x0, or an x0 off the manifold by more than manifold_tolerance, is
 // rejected (InvalidMeasurement); a smaller deviation (float drift of a quaternion) is projected
@@ -32,6 +34,12 @@ enum class ShiftStrategy {
 };
 
 enum class QpStart {
+  /// The default. prepare() factorises H and the previous working set without solving;
+  /// feedback changes vectors only and makes every working-set change itself. One QP solve per
+  /// step where Hot makes two: the shortest step (seed 4 %, quad with two pairs 4-5 % shorter
+  /// than Hot, docs/control.md), with Hot's feedback when the working set stays and a longer
+  /// one when it changes (the changes Hot's predictive solve makes before the measurement).
+  Factored,
   Hot,   ///< QP solved for dx0 = 0 in prepare(); feedback only changes vectors
   Warm,  ///< feedback factorises the new H and starts from the previous working set
   Cold,  ///< feedback starts from an empty working set (for comparison)
@@ -39,7 +47,7 @@ enum class QpStart {
 
 struct RtiSettings : SolverSettings {
   ShiftStrategy shift = ShiftStrategy::ResimulateLast;
-  QpStart qp_start = QpStart::Hot;
+  QpStart qp_start = QpStart::Factored;
 };
 
 template <class Problem>
@@ -99,6 +107,9 @@ class RtiSolver {
           info_.prepare_qp_time_us = core_.qp().info().solve_time_us;
           hot_ready_ = qs == qp::QpStatus::Optimal || qs == qp::QpStatus::Infeasible ||
                        qs == qp::QpStatus::IterationLimit;
+        } else if (start_ == QpStart::Factored) {
+          hot_ready_ = core_.factorPredictive() == qp::QpStatus::Optimal;
+          info_.prepare_qp_time_us = core_.qp().info().solve_time_us;
         }
       }
     }

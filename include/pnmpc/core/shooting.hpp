@@ -199,6 +199,13 @@ class Shooting {
     return st;
   }
 
+  /// The predictive QP's factors only (QpStart::Factored): H and the stored working set
+  /// factorised for dx0 = 0, no solve; feedback's hot start solves from them.
+  qp::QpStatus factorPredictive() noexcept {
+    qp_.declareRows(cond_.row_length.data());
+    return qp_.factor(cond_.H, cond_.h0, cond_.A, lbu_, ubu_, cond_.lbA0, cond_.ubA0);
+  }
+
   enum class Start { Hot, Warm, Cold };
 
   /// Solves the condensed QP for dx0 (hard; softened on infeasibility) into du_, yb_, yc_.

@@ -89,11 +89,11 @@ struct RtiInfo {
   Status status = Status::NotPrepared;  ///< of the last call (prepare or feedback)
   Status prepare_status = Status::NotPrepared;
   qp::QpStatus qp_status = qp::QpStatus::InvalidInput;  ///< of the QP whose step was used
-  double prepare_time_us = 0.0;     ///< shift + linearisation + condensing (+ hot-start QP)
+  double prepare_time_us = 0.0;     ///< shift + linearisation + condensing + the QP's part
   double feedback_time_us = 0.0;    ///< embedding + QP + expansion
   int qp_iterations = 0;            ///< working-set changes in feedback (all QPs solved there)
-  int prepare_qp_iterations = 0;    ///< of the predictive QP solved in prepare() (hot start)
-  double prepare_qp_time_us = 0.0;  ///< part of prepare_time_us spent in that QP
+  int prepare_qp_iterations = 0;    ///< of the predictive QP solved in prepare() (Hot; else 0)
+  double prepare_qp_time_us = 0.0;  ///< part of prepare_time_us in the QP (Hot, Factored)
   int dropped_rows = 0;             ///< general rows with no input dependence, left out
   bool softened = false;            ///< the softened QP was solved and its step used
   double slack_total = 0.0;  ///< sum of linearised row violations (problem units) if softened

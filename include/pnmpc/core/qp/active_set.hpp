@@ -514,36 +514,44 @@ class ActiveSetQp {
                  const Eigen::MatrixBase<Dub>& ub, const Eigen::MatrixBase<DlbA>& lbA,
                  const Eigen::MatrixBase<DubA>& ubA) noexcept {
     const auto t0 = Clock::now();
-    start_ = t0;
-    resetInfo();
-    has_factor_ = false;
-    const int* declared = declared_len_;  // declareRows(): for this solve only
-    declared_len_ = nullptr;
-    if (!sizes_ok_ || H.rows() != n_ || H.cols() != n_ || A.rows() != m_ ||
-        (m_ > 0 && A.cols() != n_)) {
-      return finish(QpStatus::InvalidInput, t0);
-    }
-    H_ = H;
-    if constexpr (std::is_same_v<Scalar, double>) {
-      if (!pnmpc::detail::allFinite(H_.data(), n_ * n_)) return finish(QpStatus::InvalidInput, t0);
-    } else if (!((H_.array() * Scalar(0)).sum() == Scalar(0))) {
-      return finish(QpStatus::InvalidInput, t0);
-    }
-    H_.template triangularView<Eigen::StrictlyUpper>() = H_.transpose();  // H from its lower part
-    if (!scaleRows(A, declared)) return finish(QpStatus::InvalidInput, t0);
-    QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
+    const QpStatus st = loadProblem(H, h, A, lb, ub, lbA, ubA, t0);
     if (st != QpStatus::Optimal) return finish(st, t0);
-    st = factorise();
-    if (st != QpStatus::Optimal) return finish(st, t0);
-    has_factor_ = true;
-    info_.warm_started = has_ws_;
-    if (!has_ws_) ws_.setZero();
-    sanitiseWorkingSet();
     return retryCold(finish(run(/*reuse_factor=*/false), t0), t0);
   }
 
-  /// Hot start: H and A of the last solve(); h and all bounds may change. Reuses the Cholesky
-  /// factor and, when the working set is still valid, its QR factor.
+  /// solve() without the solve: takes H, A and the vectors, factorises H and the stored working
+  /// set (as solve() would start), and stops there. The next solveHot(), with the vectors it is
+  /// given, then solves from these factors as from those of a solve(): the working-set changes
+  /// are all its own. Returns Optimal when the factors are ready (there is no solution yet:
+  /// primal() and the duals are those of no problem until that solveHot()), else the status
+  /// solve() would have returned for these matrices (InvalidInput, NumericalFailure).
+  /// For a real-time iteration whose preparation phase is to leave the feedback phase only the
+  /// vectors: solve() then solveHot() solves twice (the second from the first's working set);
+  /// factor() then solveHot() once.
+  template <typename DH, typename Dh, typename DA, typename Dlb, typename Dub, typename DlbA,
+            typename DubA>
+  QpStatus factor(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<Dh>& h,
+                  const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<Dlb>& lb,
+                  const Eigen::MatrixBase<Dub>& ub, const Eigen::MatrixBase<DlbA>& lbA,
+                  const Eigen::MatrixBase<DubA>& ubA) noexcept {
+    const auto t0 = Clock::now();
+    const QpStatus st = loadProblem(H, h, A, lb, ub, lbA, ubA, t0);
+    if (st != QpStatus::Optimal) return finish(st, t0);
+    rebuild();
+    syncWorkingSetCodes();
+    // No point yet: the first proximal centre of the next solveHot() is the origin (as a
+    // solve()'s), not a solution of another problem.
+    z_.setZero();
+    z_pre_.setZero();
+    az_stale_ = true;
+    info_.status = QpStatus::Optimal;
+    info_.rows_referenced = a_ref_ != nullptr;
+    info_.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    return QpStatus::Optimal;
+  }
+
+  /// Hot start: H and A of the last solve() or factor(); h and all bounds may change. Reuses the
+  /// Cholesky factor and, when the working set is still valid, its QR factor.
   template <typename Dh, typename Dlb, typename Dub, typename DlbA, typename DubA>
   QpStatus solveHot(const Eigen::MatrixBase<Dh>& h, const Eigen::MatrixBase<Dlb>& lb,
                     const Eigen::MatrixBase<Dub>& ub, const Eigen::MatrixBase<DlbA>& lbA,
@@ -627,6 +635,43 @@ class ActiveSetQp {
   static constexpr int kSkipped = 2;  // in_set_: implied by the working set, not a candidate
 
   // ---- data loading -------------------------------------------------------------------------
+  // solve()'s and factor()'s common start: checks and copies H (mirrored from its lower
+  // triangle), scales A's rows, loads the vectors, factorises H and makes the stored working
+  // set (or an empty one) consistent with the bounds. Optimal when all of it succeeded.
+  template <typename DH, typename Dh, typename DA, typename Dlb, typename Dub, typename DlbA,
+            typename DubA>
+  QpStatus loadProblem(const Eigen::MatrixBase<DH>& H, const Eigen::MatrixBase<Dh>& h,
+                       const Eigen::MatrixBase<DA>& A, const Eigen::MatrixBase<Dlb>& lb,
+                       const Eigen::MatrixBase<Dub>& ub, const Eigen::MatrixBase<DlbA>& lbA,
+                       const Eigen::MatrixBase<DubA>& ubA, Clock::time_point t0) noexcept {
+    start_ = t0;
+    resetInfo();
+    has_factor_ = false;
+    const int* declared = declared_len_;  // declareRows(): for this solve only
+    declared_len_ = nullptr;
+    if (!sizes_ok_ || H.rows() != n_ || H.cols() != n_ || A.rows() != m_ ||
+        (m_ > 0 && A.cols() != n_)) {
+      return QpStatus::InvalidInput;
+    }
+    H_ = H;
+    if constexpr (std::is_same_v<Scalar, double>) {
+      if (!pnmpc::detail::allFinite(H_.data(), n_ * n_)) return QpStatus::InvalidInput;
+    } else if (!((H_.array() * Scalar(0)).sum() == Scalar(0))) {
+      return QpStatus::InvalidInput;
+    }
+    H_.template triangularView<Eigen::StrictlyUpper>() = H_.transpose();  // H from its lower part
+    if (!scaleRows(A, declared)) return QpStatus::InvalidInput;
+    QpStatus st = loadVectors(h, lb, ub, lbA, ubA);
+    if (st != QpStatus::Optimal) return st;
+    st = factorise();
+    if (st != QpStatus::Optimal) return st;
+    has_factor_ = true;
+    info_.warm_started = has_ws_;
+    if (!has_ws_) ws_.setZero();
+    sanitiseWorkingSet();
+    return QpStatus::Optimal;
+  }
+
   template <typename Dh, typename Dlb, typename Dub, typename DlbA, typename DubA>
   QpStatus loadVectors(const Eigen::MatrixBase<Dh>& h, const Eigen::MatrixBase<Dlb>& lb,
                        const Eigen::MatrixBase<Dub>& ub, const Eigen::MatrixBase<DlbA>& lbA,
