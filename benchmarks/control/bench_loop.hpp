@@ -100,8 +100,9 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
 
 // Per-part timing of prepare() at the controller's real linearisation points: the loop of
 // runLoop, and after each prepare() the parts are re-run on copies (timed on their own):
-// linearize(), condense() and the predictive QP, warm from the working set the real QP started
-// from. The iteration time is the sum of the parts.
+// linearize(), condense(), the QP's factor() (QpStart::Factored's QP part of prepare(), the
+// default) and the predictive QP (QpStart::Hot's), both from the working set the real QP started
+// from. The iteration time is linearize + condense + factor.
 template <class C>
 void runParts(benchmark::State& state, const typename C::Config& cfg,
               const std::vector<Eigen::Vector3d>& markers, const ReferencePoint& ref_a,
@@ -115,13 +116,15 @@ void runParts(benchmark::State& state, const typename C::Config& cfg,
   const Core& core = ctrl.solver().core();
   auto cond = std::make_unique<Cond>();
   auto qp = std::make_unique<typename Core::HardQp>(core.qp());
+  auto qf = std::make_unique<typename Core::HardQp>(core.qp());
   std::vector<typename Core::Param> ps(C::kHorizon + 1);
-  std::vector<double> tl, tc, tq, tp, tf;
+  std::vector<double> tl, tc, tq, tfac, tp, tf;
   long step = 0;
   for (auto _ : state) {
     const ReferencePoint& ref = (step / period) % 2 == 0 ? ref_a : ref_b;
     for (int k = 0; k <= C::kHorizon; ++k) ctrl.setReference(k, ref);
-    *qp = core.qp();  // the working set the predictive QP starts from
+    *qp = core.qp();  // the working set the QP of prepare() starts from
+    *qf = core.qp();
     const auto t0 = Clock::now();
     ctrl.prepare();
     const auto t1 = Clock::now();
@@ -132,11 +135,16 @@ void runParts(benchmark::State& state, const typename C::Config& cfg,
     const auto b = Clock::now();
     cond->condense();
     const auto c = Clock::now();
-    qp->solve(cond->H, cond->h0, cond->A, core.lbu(), core.ubu(), cond->lbA0, cond->ubA0);
+    qf->declareRows(cond->row_length.data());
+    qf->factor(cond->H, cond->h0, cond->A, core.lbu(), core.ubu(), cond->lbA0, cond->ubA0);
     const auto d = Clock::now();
+    qp->declareRows(cond->row_length.data());
+    qp->solve(cond->H, cond->h0, cond->A, core.lbu(), core.ubu(), cond->lbA0, cond->ubA0);
+    const auto e = Clock::now();
     tl.push_back(us(a, b));
     tc.push_back(us(b, c));
-    tq.push_back(us(c, d));
+    tfac.push_back(us(c, d));
+    tq.push_back(us(d, e));
     tp.push_back(us(t0, t1));
     const auto t2 = Clock::now();
     ctrl.feedback(x);
@@ -149,6 +157,7 @@ void runParts(benchmark::State& state, const typename C::Config& cfg,
   }
   reportPercentiles(state, tl, "linearize");
   reportPercentiles(state, tc, "condense");
+  reportPercentiles(state, tfac, "qp_factor");
   reportPercentiles(state, tq, "pred_qp");
   reportPercentiles(state, tp, "prepare");
   reportPercentiles(state, tf, "feedback");
@@ -225,7 +234,7 @@ inline const std::vector<Eigen::Vector3d>& quadMarkers() {
 }
 
 template <int P, int N>
-void BM_QuadPairs(benchmark::State& state, QpStart start = QpStart::Factored) {
+void BM_QuadPairs(benchmark::State& state, QpStart start = RtiSettings{}.qp_start) {
   using C = PerceptiveController<4, P, N>;
   typename C::Config cfg = quadConfig<P, N>();
   cfg.rti.qp_start = start;
