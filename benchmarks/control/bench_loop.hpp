@@ -70,7 +70,7 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   tp.reserve(1 << 16);
   tf.reserve(1 << 16);
   ts.reserve(1 << 16);
-  long step = 0;
+  long step = 0, active = 0, with_active = 0;
   int qp_iterations = 0, failures = 0;
   for (auto _ : state) {
     const ReferencePoint& ref = (step / period) % 2 == 0 ? ref_a : ref_b;
@@ -86,6 +86,11 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
     ts.push_back(us(t0, t2));
     qp_iterations += ctrl.info().qp_iterations;
     failures += planUpdated(s) ? 0 : 1;
+    // Constraints in play: the hard QP's final working set (bounds and rows).
+    const auto& ws = ctrl.solver().core().qp().workingSet();
+    const long n_active = long((ws.array() != 0).count());
+    active += n_active;
+    with_active += n_active > 0 ? 1 : 0;
     typename C::State xn;
     plant.integrate(x, ctrl.command(), xn);
     x = xn;
@@ -95,6 +100,9 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   reportPercentiles(state, tf, "feedback");
   reportPercentiles(state, ts, "step");
   state.counters["qp_iter_mean"] = static_cast<double>(qp_iterations) / std::max(1L, step);
+  state.counters["active_mean"] = static_cast<double>(active) / std::max(1L, step);
+  state.counters["active_step_percent"] =
+      100.0 * static_cast<double>(with_active) / static_cast<double>(std::max(1L, step));
   state.counters["failures"] = failures;
 }
 
