@@ -5,11 +5,10 @@
 //                node, condense (matrix phase, h0, bounds), and with QpStart::Hot solve the QP
 //                for the predicted state (dx0 = 0) to factorise H and refresh the working set;
 //                with QpStart::Factored only factorise H and the last working set.
-//   feedback(x0): dx0 = x0 ⊟ xbar_0, h = h0 + Hx0 dx0, bounds b0 + Cx0 dx0 (by propagating dx0),
-//   the QP (hot and
-//                factored: vectors only; warm: new matrices from the stored working set; cold:
-//                empty working set), softened QP if the hard one is infeasible, expansion, full
-//                step.
+//   feedback(x0): dx0 = x0 ⊟ xbar_0, h = h0 + Hx0 dx0, bounds b0 + Cx0 dx0 (by propagating
+//                dx0), the QP (factored and hot: vectors only; warm: new matrices from the
+//                stored working set; cold: empty working set), softened QP if the hard one is
+//                infeasible, expansion, full step.
 //
 // Bad input: a non-finite x0, or an x0 off the manifold by more than manifold_tolerance, is
 // rejected (InvalidMeasurement); a smaller deviation (float drift of a quaternion) is projected
@@ -36,8 +35,8 @@ enum class ShiftStrategy {
 enum class QpStart {
   /// The default. prepare() factorises H and the previous working set without solving;
   /// feedback changes vectors only and makes every working-set change itself. One QP solve per
-  /// step where Hot makes two: the shortest step (seed 4 %, quad with two pairs 4-5 % shorter
-  /// than Hot, docs/control.md), with Hot's feedback when the working set stays and a longer
+  /// step where Hot makes two: the shortest step (about 4 % shorter than Hot for the seed and
+  /// the quads, docs/control.md), with Hot's feedback when the working set stays and a longer
   /// one when it changes (the changes Hot's predictive solve makes before the measurement).
   Factored,
   Hot,   ///< QP solved for dx0 = 0 in prepare(); feedback only changes vectors
