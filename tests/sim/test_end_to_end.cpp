@@ -10,8 +10,10 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "controller_registry.hpp"
+#include "pnmpc/sim/perceptive_adapter.hpp"
 #include "pnmpc/sim/scenario_yaml.hpp"
 #include "sim/sim_fixtures.hpp"
 
@@ -84,6 +86,24 @@ TEST(EndToEnd, NmpcShortScenarioKeepsBothFeaturesAndTheBounds) {
   EXPECT_EQ(sum.rate_bound_violation, 0.0);
   EXPECT_LT(sum.position_rmse, 0.3);
   EXPECT_GT(sum.solve_time_us.p50, 0.0);
+}
+
+// The scenario's controller.qp_start reaches the controller's RtiSettings.
+TEST(EndToEnd, TheScenarioChoosesTheQpStart) {
+  using C = PerceptiveController<4, 2, 20>;
+  const std::pair<const char*, QpStart> starts[] = {{"factored", QpStart::Factored},
+                                                    {"hot", QpStart::Hot},
+                                                    {"warm", QpStart::Warm},
+                                                    {"cold", QpStart::Cold}};
+  for (const auto& [name, start] : starts) {
+    std::string yaml = test::baseScenarioYaml("nmpc", 1.0);
+    const std::string at = "  horizon: 20";
+    yaml.replace(yaml.find(at), at.size(), at + "\n  qp_start: " + name);
+    EXPECT_EQ(controllerConfig<C>(parseScenario(yaml, "start.yaml")).rti.qp_start, start) << name;
+  }
+  EXPECT_EQ(controllerConfig<C>(parseScenario(test::baseScenarioYaml("nmpc", 1.0), "e2e.yaml"))
+                .rti.qp_start,
+            RtiSettings{}.qp_start);
 }
 
 TEST(EndToEnd, UnsupportedConfigurationNamesWhatIsSupported) {

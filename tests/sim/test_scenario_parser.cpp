@@ -46,6 +46,7 @@ TEST(ScenarioParser, ParsesTheBaseScenario) {
   EXPECT_DOUBLE_EQ(s.markers[0].R_WM.col(2).x(), -1.0);
   EXPECT_EQ(s.controller.horizon, 20);
   EXPECT_DOUBLE_EQ(s.controller.rate, 500.0);
+  EXPECT_EQ(s.controller.qp_start, "factored");  // default
   EXPECT_DOUBLE_EQ(s.controller.weights.position.z(), 5.0);
   EXPECT_DOUBLE_EQ(s.controller.weights.attitude.x(), GtmrWeights{}.attitude.x());
   ASSERT_EQ(s.reference.waypoints.size(), 2u);
@@ -99,6 +100,9 @@ std::vector<BadCase> badCases() {
                "cameras[0].detector", "detector: sonar"});
   c.push_back({"fractional_horizon", replaced(b, "horizon: 20", "horizon: 2.5"),
                "controller.horizon", "horizon: 2.5"});
+  c.push_back({"unknown_qp_start",
+               replaced(b, "  horizon: 20", "  horizon: 20\n  qp_start: lukewarm"),
+               "controller.qp_start", "qp_start: lukewarm"});
   c.push_back({"waypoint_times_not_increasing", replaced(b, "{t: 1.5,", "{t: 0.1,"),
                "reference.waypoints[1].t", "{t: 0.1,"});
   // A missing key is reported at the first line of its enclosing mapping.
@@ -158,6 +162,15 @@ TEST(ScenarioParser, EveryMalformedFileNamesItsFieldAndLine) {
     } catch (const std::exception& e) {
       ADD_FAILURE() << "not a ScenarioError: " << e.what();
     }
+  }
+}
+
+TEST(ScenarioParser, ReadsEveryQpStart) {
+  for (const char* name : {"factored", "hot", "warm", "cold"}) {
+    const Scenario s = parseScenario(replaced(test::baseScenarioYaml(), "  horizon: 20",
+                                              std::string("  horizon: 20\n  qp_start: ") + name),
+                                     "start.yaml");
+    EXPECT_EQ(s.controller.qp_start, name);
   }
 }
 

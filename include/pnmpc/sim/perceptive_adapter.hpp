@@ -33,6 +33,11 @@ typename Controller::Config controllerConfig(const Scenario& s) {
   }
   c.qp_max_iterations = s.controller.qp_max_iterations;
   c.qp_time_budget_us = s.controller.qp_time_budget_us;
+  const std::string& start = s.controller.qp_start;  // one of these four (the parser's check)
+  c.rti.qp_start = start == "hot"    ? QpStart::Hot
+                   : start == "warm" ? QpStart::Warm
+                   : start == "cold" ? QpStart::Cold
+                                     : QpStart::Factored;
   return c;
 }
 

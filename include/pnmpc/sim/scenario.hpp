@@ -82,6 +82,9 @@ struct ControllerSettings {
   bool state_dependent_rates = false;
   int qp_max_iterations = 200;
   double qp_time_budget_us = 0.0;
+  /// RtiSettings::qp_start (core/rti.hpp) by name: "factored" (the default), "hot", "warm" or
+  /// "cold"; the parser accepts only these.
+  std::string qp_start = "factored";
   GtmrWeights weights;
 };
 
