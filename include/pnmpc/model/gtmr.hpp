@@ -95,8 +95,7 @@ class Gtmr {
                      Eigen::Vector3d& omega_dot) const noexcept {
     const Eigen::Vector3d f = G_f_over_m_ * x.template segment<NumRotors>(kG);
     const Eigen::Vector3d w = x.template segment<3>(kW);
-    a.noalias() = quatToRotation(x.template segment<4>(kQ)) * f;
-    a.z() -= params_.gravity;
+    linearAcceleration(quatToRotation(x.template segment<4>(kQ)), f, a);
     omegaDot(x, w, J_ * w, omega_dot);
   }
 
@@ -107,8 +106,7 @@ class Gtmr {
     const Eigen::Vector3d w = x.template segment<3>(kW);
     const Eigen::Vector3d Jw = J_ * w;
     const Eigen::Vector3d f = G_f_over_m_ * x.template segment<NumRotors>(kG);
-    a.noalias() = R * f;
-    a.z() -= params_.gravity;
+    linearAcceleration(R, f, a);
     omegaDot(x, w, Jw, omega_dot);
     J_a_dx.setZero();
     J_a_dx.template block<3, 3>(0, kDth).noalias() = -R * skew(f);
@@ -366,8 +364,7 @@ class Gtmr {
     const Eigen::Matrix3d R = quatToRotation(x.template segment<4>(kQ));
     const Eigen::Vector3d w = x.template segment<3>(kW);
     const Eigen::Vector3d Jw = J_ * w;
-    t.a.noalias() = R * f;
-    t.a.z() -= params_.gravity;
+    linearAcceleration(R, f, t.a);
     omegaDot(x, w, Jw, t.wd);
     const double hx = 0.5 * w.x(), hy = 0.5 * w.y(), hz = 0.5 * w.z();
     t.dq_dq << 0.0, -hx, -hy, -hz, hx, 0.0, hz, -hy, hy, -hz, 0.0, hx, hz, hy, -hx, 0.0;
@@ -390,6 +387,13 @@ class Gtmr {
     t.dv_dq(2, 2) = 2.0 * (qz * fy - fz * qy - qw * fx);
     t.RGm.noalias() = R * G_f_over_m_;
     t.dw_dw = rateJacobian(w, Jw);
+  }
+
+  // (3c)'s linear acceleration (world): a = R f - g e_z, f = G_f gamma / m (body).
+  void linearAcceleration(const Eigen::Matrix3d& R, const Eigen::Vector3d& f,
+                          Eigen::Vector3d& a) const noexcept {
+    a.noalias() = R * f;
+    a.z() -= params_.gravity;
   }
 
   // omega_dot = J^-1 (G_tau gamma - omega x J omega), with Jw = J omega.
