@@ -70,7 +70,7 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   tp.reserve(1 << 16);
   tf.reserve(1 << 16);
   ts.reserve(1 << 16);
-  long step = 0, active = 0, with_active = 0;
+  long step = 0, active = 0, with_active = 0, riccati_steps = 0, riccati_fallbacks = 0;
   int qp_iterations = 0, failures = 0;
   for (auto _ : state) {
     const ReferencePoint& ref = (step / period) % 2 == 0 ? ref_a : ref_b;
@@ -85,6 +85,8 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
     tf.push_back(us(t1, t2));
     ts.push_back(us(t0, t2));
     qp_iterations += ctrl.info().qp_iterations;
+    riccati_steps += ctrl.info().rti.riccati_step ? 1 : 0;
+    riccati_fallbacks += ctrl.info().rti.riccati_fallback ? 1 : 0;
     failures += planUpdated(s) ? 0 : 1;
     // Constraints in play: the hard QP's final working set (bounds and rows).
     const auto& ws = ctrl.solver().core().qp().workingSet();
@@ -103,14 +105,21 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   state.counters["active_mean"] = static_cast<double>(active) / std::max(1L, step);
   state.counters["active_step_percent"] =
       100.0 * static_cast<double>(with_active) / static_cast<double>(std::max(1L, step));
+  // Steps that were the Riccati step (nothing active, no QP), and those whose Riccati step
+  // violated a bound or row (condensed and solved in feedback()).
+  state.counters["riccati_step_percent"] =
+      100.0 * static_cast<double>(riccati_steps) / static_cast<double>(std::max(1L, step));
+  state.counters["riccati_fallback_percent"] =
+      100.0 * static_cast<double>(riccati_fallbacks) / static_cast<double>(std::max(1L, step));
   state.counters["failures"] = failures;
 }
 
 // Per-part timing of prepare() at the controller's real linearisation points: the loop of
 // runLoop, and after each prepare() the parts are re-run on copies (timed on their own):
-// linearize(), condense(), the QP's factor() (QpStart::Factored's QP part of prepare(), the
-// default) and the predictive QP (QpStart::Hot's), both from the working set the real QP started
-// from. The iteration time is linearize + condense + factor.
+// linearize(), the Riccati recursion (RtiSettings::riccati_shortcut's prepare() after a step
+// with nothing active), condense(), the QP's factor() (QpStart::Factored's QP part of
+// prepare(), the default) and the predictive QP (QpStart::Hot's), both from the working set the
+// real QP started from. The iteration time is linearize + condense + factor.
 template <class C>
 void runParts(benchmark::State& state, const typename C::Config& cfg,
               const std::vector<Eigen::Vector3d>& markers, const ReferencePoint& ref_a,
@@ -126,7 +135,7 @@ void runParts(benchmark::State& state, const typename C::Config& cfg,
   auto qp = std::make_unique<typename Core::HardQp>(core.qp());
   auto qf = std::make_unique<typename Core::HardQp>(core.qp());
   std::vector<typename Core::Param> ps(C::kHorizon + 1);
-  std::vector<double> tl, tc, tq, tfac, tp, tf;
+  std::vector<double> tl, tr, tc, tq, tfac, tp, tf;
   long step = 0;
   for (auto _ : state) {
     const ReferencePoint& ref = (step / period) % 2 == 0 ? ref_a : ref_b;
@@ -141,6 +150,8 @@ void runParts(benchmark::State& state, const typename C::Config& cfg,
     cond->linearize(core.problem(), core.integrator(), core.states(), core.inputs(), ps,
                     core.settings().regularisation);
     const auto b = Clock::now();
+    cond->riccati();  // leaves P_k in K_k: condense() recomputes K
+    const auto br = Clock::now();
     cond->condense();
     const auto c = Clock::now();
     qf->declareRows(cond->row_length.data());
@@ -150,20 +161,22 @@ void runParts(benchmark::State& state, const typename C::Config& cfg,
     qp->solve(cond->H, cond->h0, cond->A, core.lbu(), core.ubu(), cond->lbA0, cond->ubA0);
     const auto e = Clock::now();
     tl.push_back(us(a, b));
-    tc.push_back(us(b, c));
+    tr.push_back(us(b, br));
+    tc.push_back(us(br, c));
     tfac.push_back(us(c, d));
     tq.push_back(us(d, e));
     tp.push_back(us(t0, t1));
     const auto t2 = Clock::now();
     ctrl.feedback(x);
     tf.push_back(us(t2, Clock::now()));
-    state.SetIterationTime(std::chrono::duration<double>(d - a).count());
+    state.SetIterationTime(std::chrono::duration<double>((b - a) + (d - br)).count());
     typename C::State xn;
     plant.integrate(x, ctrl.command(), xn);
     x = xn;
     ++step;
   }
   reportPercentiles(state, tl, "linearize");
+  reportPercentiles(state, tr, "riccati");
   reportPercentiles(state, tc, "condense");
   reportPercentiles(state, tfac, "qp_factor");
   reportPercentiles(state, tq, "pred_qp");
@@ -242,10 +255,12 @@ inline const std::vector<Eigen::Vector3d>& quadMarkers() {
 }
 
 template <int P, int N>
-void BM_QuadPairs(benchmark::State& state, QpStart start = RtiSettings{}.qp_start) {
+void BM_QuadPairs(benchmark::State& state, QpStart start = RtiSettings{}.qp_start,
+                  bool riccati = true) {
   using C = PerceptiveController<4, P, N>;
   typename C::Config cfg = quadConfig<P, N>();
   cfg.rti.qp_start = start;
+  cfg.rti.riccati_shortcut = riccati;
   runLoop<C>(state, cfg, quadMarkers(), hoverAt(2.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 

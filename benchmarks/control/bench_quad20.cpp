@@ -15,6 +15,11 @@ PNMPC_LOOP_BENCHMARK(BM_QuadPairs_2_20);
 // With QpStart::Hot: prepare() also solves the predictive QP.
 void BM_QuadHot_2_20(benchmark::State& s) { BM_QuadPairs<2, 20>(s, pnmpc::QpStart::Hot); }
 PNMPC_LOOP_BENCHMARK(BM_QuadHot_2_20);
+// Without the Riccati shortcut: every step condenses.
+void BM_QuadCondensed_2_20(benchmark::State& s) {
+  BM_QuadPairs<2, 20>(s, pnmpc::RtiSettings{}.qp_start, false);
+}
+PNMPC_LOOP_BENCHMARK(BM_QuadCondensed_2_20);
 void BM_QuadParts_2_20(benchmark::State& s) { BM_QuadParts<2, 20>(s); }
 PNMPC_LOOP_BENCHMARK(BM_QuadParts_2_20);
 

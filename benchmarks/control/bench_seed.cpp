@@ -29,6 +29,15 @@ void BM_SeedQuadHot(benchmark::State& state) {
   runLoop<C>(state, cfg, {}, hoverAt(1.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
 }
 
+// The same without the Riccati shortcut (RtiSettings::riccati_shortcut): every step condenses
+// and solves the QP, as before session 23.
+void BM_SeedQuadCondensed(benchmark::State& state) {
+  using C = PerceptiveController<4, 0, 10, true>;
+  auto cfg = seedConfig();
+  cfg.rti.riccati_shortcut = false;
+  runLoop<C>(state, cfg, {}, hoverAt(1.0, 0.0, 1.0), hoverAt(0.0, 0.0, 1.0), 1500);
+}
+
 // Its parts (linearize, condense, predictive QP), each timed on its own (runParts).
 void BM_SeedParts(benchmark::State& state) {
   using C = PerceptiveController<4, 0, 10, true>;
@@ -43,4 +52,5 @@ using namespace pnmpc::bench;
 PNMPC_LOOP_BENCHMARK(BM_SeedQuad);
 PNMPC_LOOP_BENCHMARK(BM_SeedQuadWarm);
 PNMPC_LOOP_BENCHMARK(BM_SeedQuadHot);
+PNMPC_LOOP_BENCHMARK(BM_SeedQuadCondensed);
 PNMPC_LOOP_BENCHMARK(BM_SeedParts);

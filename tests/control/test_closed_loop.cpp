@@ -205,6 +205,63 @@ TEST(ClosedLoop, TiltedHexaHoldsATiltedHoverWithThrustBoundsActive) {
   EXPECT_EQ(failures, 0);
 }
 
+// The Riccati shortcut (RtiSettings::riccati_shortcut, the default) against condensing every
+// step: the quad with both pairs holding a hover near the start (nothing active: Riccati steps),
+// then flying the hover-to-hover (thrust-rate bounds and FoV rows active: fallbacks, then
+// condensed steps). Both controllers see the same plant state, driven by the condensing one;
+// their commands agree to round-off on every step.
+TEST(ClosedLoop, TheRiccatiShortcutGivesTheCondensedCommands) {
+  using C = PerceptiveController<4, 2, 20>;
+  C::Config cfg;
+  cfg.vehicle = presets::quadrotorX();
+  cfg.dt = 0.1;
+  cfg.cameras = cameras(kMargin);
+  cfg.pairs = {{0}, {1}};
+  C::Config cfg_cond = cfg;
+  cfg_cond.rti.riccati_shortcut = false;
+  C ric(cfg), cond(cfg_cond);
+  Gtmr<4>::Thrusts g;
+  ric.model().hoverThrusts(quatIdentity(), g);
+  C::State x = Gtmr<4>::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
+  ric.reset(x);
+  cond.reset(x);
+  const Eigen::Vector3d markers[2] = {kWall, kGround};
+  for (int j = 0; j < 2; ++j) {
+    ric.setFeatureWorld(j, markers[j]);
+    cond.setFeatureWorld(j, markers[j]);
+  }
+  const Rk4<Gtmr<4>> plant(ric.model(), 0.002, 1);
+  int riccati = 0, fallback = 0, active = 0;
+  double worst = 0.0;
+  for (int step = 0; step < 2500; ++step) {
+    ReferencePoint ref;
+    ref.p = step < 1000 ? Eigen::Vector3d(0.2, 0.1, 1.1) : kTarget;
+    for (int k = 0; k <= C::kHorizon; ++k) {
+      ric.setReference(k, ref);
+      cond.setReference(k, ref);
+    }
+    ASSERT_TRUE(planUpdated(ric.step(x))) << step;
+    ASSERT_TRUE(planUpdated(cond.step(x))) << step;
+    riccati += ric.info().rti.riccati_step;
+    fallback += ric.info().rti.riccati_fallback;
+    active += cond.solver().core().hardWorkingSetEmpty() ? 0 : 1;
+    const C::Input u = cond.command();
+    worst = std::max(
+        worst, (ric.command() - u).lpNorm<Eigen::Infinity>() / (1.0 + u.lpNorm<Eigen::Infinity>()));
+    C::State xn;
+    plant.integrate(x, u, xn);
+    x = xn;
+  }
+  EXPECT_GT(riccati, 500);
+  EXPECT_GT(fallback, 0);
+  EXPECT_GT(active, 500);
+  EXPECT_LT(worst, 1e-6);
+  std::printf(
+      "2,500 steps: %d Riccati steps, %d fallbacks, %d with constraints active; commands within "
+      "%.1e (relative) of condensing every step\n",
+      riccati, fallback, active, worst);
+}
+
 TEST(ClosedLoop, PrepareAndFeedbackAllocateNothing) {
   if (!test::allocationCountingAvailable()) GTEST_SKIP() << "allocation counting unavailable";
   using C = PerceptiveController<4, 2, 20>;
@@ -223,14 +280,19 @@ TEST(ClosedLoop, PrepareAndFeedbackAllocateNothing) {
   ctrl.setFeatureWorld(1, Eigen::Vector3d::Zero());
   ctrl.step(x);  // first step outside the count: caches warm
   test::AllocationCounter counter;
+  int riccati = 0, condensed = 0;
   for (int step = 0; step < 50; ++step) {
     for (int k = 0; k <= C::kHorizon; ++k) ctrl.setReference(k, ref);
     ctrl.setFeatureFromCamera(1, Eigen::Vector3d(0.0, 0.0, 0.95), x);
     ctrl.prepare();
     x(0) += 1e-3;
     ctrl.feedback(x);
+    riccati += ctrl.info().rti.riccati_step;
+    condensed += ctrl.info().rti.prepare_riccati ? 0 : 1;
   }
   EXPECT_EQ(counter.count(), 0);
+  EXPECT_GT(riccati, 0) << "the count should cover Riccati steps";
+  EXPECT_GT(condensed, 0) << "and condensed ones";
 }
 
 }  // namespace

@@ -51,6 +51,8 @@ void setAllParams(Solver& s, const Param& p) {
 
 // Reference (3, 0) heading 0 at rest; obstacle at (1.5, 0.05) of radius 0.5 on the way.
 Param detourParam() { return Problem::param(3.0, 0.0, 0.0, 0.0, 1.5, 0.05, 0.5); }
+// Reference (0.5, 0.2), the obstacle far away: after the first steps nothing is active.
+Param nearParam() { return Problem::param(0.5, 0.2, 0.0, 0.0, 5.0, 5.0, 0.5); }
 // Reference (1.8, 0) just inside an obstacle at (2, 0): the optimum rests on its boundary.
 Param blockedParam() { return Problem::param(1.8, 0.0, 0.0, 0.0, 2.0, 0.0, 0.5); }
 
@@ -761,6 +763,7 @@ TEST(CoreRti, HotStartUsesFewerQpIterationsThanCold) {
   for (int i = 0; i < 3; ++i) {
     RtiSettings s;
     s.qp_start = starts[i];
+    s.riccati_shortcut = false;  // every step solves the QP
     RtiSolver<Problem> rti(prob, s);
     setAllParams(rti, detourParam());
     State x = test::Unicycle::makeState(0, 0, 0, 0);
@@ -783,6 +786,7 @@ TEST(CoreRti, FactoredStartGivesTheHotStartsCommandsWithOneSolvePerStep) {
   RtiSettings s_hot, s_fac;
   s_hot.qp_start = QpStart::Hot;
   s_fac.qp_start = QpStart::Factored;
+  s_hot.riccati_shortcut = s_fac.riccati_shortcut = false;  // every step solves the QP
   RtiSolver<Problem> hot(prob, s_hot), fac(prob, s_fac);
   setAllParams(hot, detourParam());
   setAllParams(fac, detourParam());
@@ -815,6 +819,93 @@ TEST(CoreRti, FactoredStartGivesTheHotStartsCommandsWithOneSolvePerStep) {
       "QP iterations over 80 steps: hot %d in prepare + %d in feedback, factored %d in "
       "feedback (%d steps with changes); commands within %.1e\n",
       hot_prepare, hot_feedback, fac_feedback, fac_changing, worst);
+}
+
+// The Riccati shortcut (RtiSettings::riccati_shortcut): after a step with nothing active,
+// prepare() runs the Riccati recursion and feedback() keeps its step if it satisfies every bound
+// and row. To a near reference (nothing active after the first steps), then on the detour (input
+// bounds and obstacle rows active), the closed loop gives the commands of the solver that
+// condenses every step, through Riccati steps and fallbacks alike; each Riccati
+// step solves the sparse KKT system of the linearisation with nothing active (its certificate),
+// shooting gaps included (DuplicateLast leaves them).
+TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
+  const Problem prob;
+  RtiSettings s_ric, s_cond;
+  s_ric.shift = s_cond.shift = ShiftStrategy::DuplicateLast;
+  s_cond.riccati_shortcut = false;
+  RtiSolver<Problem> ric(prob, s_ric), cond(prob, s_cond);
+  setAllParams(ric, nearParam());
+  setAllParams(cond, nearParam());
+  State x = test::Unicycle::makeState(0, 0, 0, 0);
+  ric.initialize(x, Input::Zero());
+  cond.initialize(x, Input::Zero());
+  const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
+  int riccati = 0, fallback = 0, checked = 0, active = 0;
+  double worst_u = 0.0, worst_kkt = 0.0, gap = 0.0;
+  for (int i = 0; i < 120; ++i) {
+    if (i == 60) {
+      setAllParams(ric, detourParam());
+      setAllParams(cond, detourParam());
+    }
+    const Param& param = i < 60 ? nearParam() : detourParam();
+    ASSERT_EQ(ric.prepare(), Status::Solved) << i;
+    ASSERT_EQ(cond.prepare(), Status::Solved) << i;
+    EXPECT_FALSE(cond.info().prepare_riccati);
+    const std::vector<State> xs = ric.states();
+    const std::vector<Input> us = ric.inputs();
+    Input u_ric, u_cond;
+    ASSERT_EQ(ric.feedback(x, u_ric), Status::Solved) << i;
+    ASSERT_EQ(cond.feedback(x, u_cond), Status::Solved) << i;
+    EXPECT_EQ(ric.info().riccati_step || ric.info().riccati_fallback, ric.info().prepare_riccati);
+    riccati += ric.info().riccati_step;
+    fallback += ric.info().riccati_fallback;
+    active += ric.core().hardWorkingSetEmpty() ? 0 : 1;
+    worst_u = std::max(worst_u, (u_ric - u_cond).lpNorm<Eigen::Infinity>());
+    if (ric.info().riccati_step && checked < 10) {
+      EXPECT_EQ(ric.info().qp_iterations, 0);
+      EXPECT_TRUE(ric.core().hardWorkingSetEmpty());
+      const SparseKktResult r = compareWithSparseKkt(prob, xs, us, param, x, ric);
+      EXPECT_EQ(r.active_rows + r.active_bounds, 0);
+      worst_kkt = std::max({worst_kkt, r.du_error, r.dx_error});
+      gap = std::max(gap, r.max_gap);
+      ++checked;
+    }
+    State xn;
+    plant.integrate(x, u_cond, xn);  // both follow the same plant state
+    x = xn;
+  }
+  EXPECT_GT(riccati, 20);
+  EXPECT_GT(fallback, 0) << "the loop should leave the unconstrained region at least once";
+  EXPECT_GT(active, 5) << "and have steps with rows or bounds active";
+  EXPECT_EQ(checked, 10);
+  EXPECT_GT(gap, 1e-6) << "the certificate should include shooting gaps";
+  EXPECT_LT(worst_kkt, 1e-9);
+  EXPECT_LT(worst_u, 1e-9);
+  std::printf(
+      "Riccati shortcut over 120 steps: %d Riccati steps, %d fallbacks, %d with constraints "
+      "active; commands within %.1e of condensing every step, sparse KKT within %.1e (gaps up "
+      "to %.1e)\n",
+      riccati, fallback, active, worst_u, worst_kkt, gap);
+}
+
+// A Hessian that is not positive definite (no cost at all: H = 0) is the QP's to regularise: the
+// recursion declines and prepare() condenses, though the last step had nothing active.
+TEST(CoreRiccati, ASemidefiniteHessianGoesToTheQp) {
+  Problem prob;
+  prob.w_pos = prob.w_other = prob.w_input = 0.0;
+  RtiSolver<Problem> rti(prob);
+  setAllParams(rti, detourParam());
+  State x = test::Unicycle::makeState(0, 0, 0, 0.5);
+  rti.initialize(x, Input::Zero());
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_EQ(rti.prepare(), Status::Solved) << i;
+    EXPECT_FALSE(rti.info().prepare_riccati) << i;
+    Input u;
+    ASSERT_EQ(rti.feedback(x, u), Status::Solved) << i;
+    EXPECT_TRUE(rti.core().hardWorkingSetEmpty()) << i;
+    EXPECT_GT(rti.core().qp().info().regularisation, 0.0) << i;
+    EXPECT_TRUE(u.allFinite());
+  }
 }
 
 // Moving at 1 m/s, 5 cm from an obstacle: no admissible deceleration or turn avoids it.
@@ -945,7 +1036,7 @@ TEST(CoreLoop, PrepareFeedbackAndSqpAllocateNothing) {
   const Problem prob;
   Problem hard_prob;
   hard_prob.soft_obstacle = false;
-  RtiSolver<Problem> rti(prob), rti_hard(hard_prob);
+  RtiSolver<Problem> rti(prob), rti_hard(hard_prob), rti_near(prob);
   SqpSolver<Problem> sqp(prob);
   setAllParams(rti, detourParam());
   setAllParams(sqp, detourParam());
@@ -954,13 +1045,15 @@ TEST(CoreLoop, PrepareFeedbackAndSqpAllocateNothing) {
   rti.initialize(x, Input::Zero());
   sqp.initialize(x, Input::Zero());
   rti_hard.initialize(collisionCourse(), Input::Zero());
+  setAllParams(rti_near, nearParam());
+  rti_near.initialize(x, Input::Zero());
   const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
-  State bad = x;
+  State bad = x, x_near = x;
   bad(2) = std::numeric_limits<double>::quiet_NaN();
   const int asserts_before = test::eigenAssertFailures().load();
   test::AllocationCounter counter;
   Eigen::internal::set_is_malloc_allowed(false);
-  int solved = 0;
+  int solved = 0, riccati = 0, fallback = 0;
   const QpStart modes[4] = {QpStart::Hot, QpStart::Factored, QpStart::Warm, QpStart::Cold};
   for (int i = 0; i < 40; ++i) {
     rti.setQpStart(modes[i / 10]);
@@ -970,6 +1063,18 @@ TEST(CoreLoop, PrepareFeedbackAndSqpAllocateNothing) {
     State xn;
     plant.integrate(x, u, xn);
     x = xn;
+  }
+  // The Riccati shortcut: to a near reference (Riccati steps), then a far one (a fallback).
+  for (int i = 0; i < 40; ++i) {
+    if (i == 30) setAllParams(rti_near, detourParam());
+    rti_near.prepare();
+    Input u;
+    solved += rti_near.feedback(x_near, u) == Status::Solved;
+    riccati += rti_near.info().riccati_step;
+    fallback += rti_near.info().riccati_fallback;
+    State xn;
+    plant.integrate(x_near, u, xn);
+    x_near = xn;
   }
   rti.prepare();
   Input u;
@@ -982,7 +1087,9 @@ TEST(CoreLoop, PrepareFeedbackAndSqpAllocateNothing) {
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(counter.count(), 0);
   EXPECT_EQ(test::eigenAssertFailures().load(), asserts_before);
-  EXPECT_EQ(solved, 40);
+  EXPECT_EQ(solved, 80);
+  EXPECT_GT(riccati, 0) << "the counted loop should include Riccati steps";
+  EXPECT_GT(fallback, 0) << "and a fallback from one";
   EXPECT_EQ(bad_status, Status::InvalidMeasurement);
   EXPECT_EQ(infeasible, Status::QpInfeasible);
   EXPECT_EQ(sqp_status, SqpStatus::Converged);

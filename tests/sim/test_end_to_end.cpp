@@ -88,7 +88,7 @@ TEST(EndToEnd, NmpcShortScenarioKeepsBothFeaturesAndTheBounds) {
   EXPECT_GT(sum.solve_time_us.p50, 0.0);
 }
 
-// The scenario's controller.qp_start reaches the controller's RtiSettings.
+// The scenario's controller.qp_start and riccati_shortcut reach the controller's RtiSettings.
 TEST(EndToEnd, TheScenarioChoosesTheQpStart) {
   using C = PerceptiveController<4, 2, 20>;
   const std::pair<const char*, QpStart> starts[] = {{"factored", QpStart::Factored},
@@ -104,6 +104,13 @@ TEST(EndToEnd, TheScenarioChoosesTheQpStart) {
   EXPECT_EQ(controllerConfig<C>(parseScenario(test::baseScenarioYaml("nmpc", 1.0), "e2e.yaml"))
                 .rti.qp_start,
             RtiSettings{}.qp_start);
+  // And controller.riccati_shortcut its riccati_shortcut.
+  std::string yaml = test::baseScenarioYaml("nmpc", 1.0);
+  const std::string at = "  horizon: 20";
+  yaml.replace(yaml.find(at), at.size(), at + "\n  riccati_shortcut: false");
+  EXPECT_FALSE(controllerConfig<C>(parseScenario(yaml, "riccati.yaml")).rti.riccati_shortcut);
+  EXPECT_TRUE(controllerConfig<C>(parseScenario(test::baseScenarioYaml("nmpc", 1.0), "e2e.yaml"))
+                  .rti.riccati_shortcut);
 }
 
 TEST(EndToEnd, UnsupportedConfigurationNamesWhatIsSupported) {

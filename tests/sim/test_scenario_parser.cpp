@@ -47,6 +47,7 @@ TEST(ScenarioParser, ParsesTheBaseScenario) {
   EXPECT_EQ(s.controller.horizon, 20);
   EXPECT_DOUBLE_EQ(s.controller.rate, 500.0);
   EXPECT_EQ(s.controller.qp_start, "factored");  // default
+  EXPECT_TRUE(s.controller.riccati_shortcut);    // default
   EXPECT_DOUBLE_EQ(s.controller.weights.position.z(), 5.0);
   EXPECT_DOUBLE_EQ(s.controller.weights.attitude.x(), GtmrWeights{}.attitude.x());
   ASSERT_EQ(s.reference.waypoints.size(), 2u);
@@ -172,6 +173,10 @@ TEST(ScenarioParser, ReadsEveryQpStart) {
                                      "start.yaml");
     EXPECT_EQ(s.controller.qp_start, name);
   }
+  const Scenario off = parseScenario(replaced(test::baseScenarioYaml(), "  horizon: 20",
+                                              "  horizon: 20\n  riccati_shortcut: false"),
+                                     "riccati.yaml");
+  EXPECT_FALSE(off.controller.riccati_shortcut);
 }
 
 // Found by tests/fuzz/fuzz_scenario: an empty (or null) document gave a ScenarioError with an empty

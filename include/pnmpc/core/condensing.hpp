@@ -160,6 +160,10 @@ class Condensing {
     Mat<kNc, kNdx> Cx;
     Mat<kNc, kNu> Cu;
     Vec<kNc> c, lo, hi;
+    // Riccati step (riccati(); K then holds P_k in its top left block instead of W_k):
+    Mat<kNdx, kNu> Ft;  ///< F_k', the feedback gain of du_k = F_k dx_k + f_k
+    Vec<kNu> f;         ///< feedforward
+    Vec<kNdx> p;        ///< gradient of the cost-to-go at dx_k = 0
   };
 
   Condensing()
@@ -202,6 +206,9 @@ class Condensing {
       n.c.setZero();
       n.lo.setZero();
       n.hi.setZero();
+      n.Ft.setZero();
+      n.f.setZero();
+      n.p.setZero();
     }
   }
 
@@ -246,6 +253,8 @@ class Condensing {
       cost += 0.5 * (r.array().square() * w.array()).sum();
       problem.stageConstraints(k, xs[k], us[k], ps[k], n.c, n.lo, n.hi, n.Cx, n.Cu);
       problem.inputBounds(k, n.ulo, n.uhi);
+      lb.template segment<kNu>(k * kNu) = n.ulo;
+      ub.template segment<kNu>(k * kNu) = n.uhi;
       finite.add(n.AB.data(), kNdx * kNz);
       finite.add(n.d.data(), kNdx);
       finite.add(n.Z.data(), kNz * kNz);
@@ -271,8 +280,9 @@ class Condensing {
     return finite.finite() ? cost : std::numeric_limits<double>::quiet_NaN();
   }
 
-  /// Matrix phase and the dx0-independent vectors: H (full, symmetric), h0, A, lbA0, ubA0, lb,
-  /// ub, row_scale, row_dropped, row_length. Returns false when the result is not finite.
+  /// Matrix phase and the dx0-independent vectors: H (full, symmetric), h0, A, lbA0, ubA0,
+  /// row_scale, row_dropped, row_length (lb, ub are set by linearize()). Returns false when the
+  /// result is not finite.
   bool condense() noexcept {
     // Backward: K_k = Z_k + [A B]'W_k+1 [A B] holds W_k, M_k and the diagonal block of H. With
     // ABt = [A B]' as stored: (W [A B])' = ABt W (W symmetric), then K += ABt (ABt W)'.
@@ -324,8 +334,6 @@ class Condensing {
           ubA0(row + i) = n.hi(i) - ce(i);
         }
       }
-      lb.segment(k * kNu, kNu) = n.ulo;
-      ub.segment(k * kNu, kNu) = n.uhi;
       std::swap(tt, ttn);
     }
     if constexpr (kNcN > 0) {
@@ -429,6 +437,138 @@ class Condensing {
       if (kNc > 0) lambda[k].noalias() -= n.Cx.transpose() * y_rows.segment(k * kNc, kNc);
       detail::gemvN(kNdx, kNdx, n.AB.data(), kNz, lambda[k + 1].data(), lambda[k].data());
     }
+  }
+
+  /// Riccati recursion on the linearised nodes, the preparation of a step with no bound or row
+  /// active (RtiSolver's Riccati step, core/rti.hpp): the backward products of condense() with
+  /// the cost-to-go P_k+1 in place of W_k+1, no forward sweep, no condensed H or A:
+  ///   K_k = Z_k + [A B]'P_k+1 [A B] = [Qh Sh'; Sh Rh],  [qh; rh] = g_k + [A B]'(P_k+1 d_k +
+  ///   p_k+1), F_k = -Rh^-1 Sh,  f_k = -Rh^-1 rh,  P_k = Qh + Sh'F_k,  p_k = qh + Sh'f_k,
+  /// from P_N = Q_N, p_N = q_N (with Rh = L L', V = L^-1 Sh: P_k = Qh - V'V, symmetric as
+  /// computed). The pivots Rh_k are the diagonal blocks of the block LDL' of the
+  /// condensed H in reverse order (u_N-1 first, the order of the QP's Cholesky), so they are
+  /// all positive definite iff H is. Returns false when a pivot is not (pivot^2 of its Cholesky
+  /// at most 1e-8 max(1, max diag Rh): the QP, which regularises near-singular H, is then the
+  /// right tool) or when something is not finite. K_k is left holding P_k in its top left
+  /// block and no Sh: condense() recomputes K from Z and [A B].
+  bool riccati() noexcept {
+    Node& t = nodes_[kN];
+    t.p = t.q;
+    double min_pivot = std::numeric_limits<double>::infinity(), max_diag = 1.0;
+    detail::FiniteSum finite;
+    for (int k = kN - 1; k >= 0; --k) {
+      Node& n = nodes_[k];
+      const Node& next = nodes_[k + 1];
+      Mat<kNz, kNdx> WABt;
+      detail::gemmNN(kNz, kNdx, kNdx, n.AB.data(), kNz, next.K.data(), kNz, WABt.data(), kNz,
+                     false);
+      // K's blocks Qh (top left) and [St; Rh] (its last nu columns); Sh (bottom left), the
+      // transpose of St, is not formed (16 % of the product's FMAs at the GTMR's sizes).
+      detail::gemmNTAdd(kNdx, kNdx, kNdx, n.AB.data(), kNz, WABt.data(), kNz, n.Z.data(),
+                        n.K.data(), kNz);
+      detail::gemmNTAdd(kNz, kNu, kNdx, n.AB.data(), kNz, WABt.data() + kNdx, kNz,
+                        n.Z.data() + kNdx * kNz, n.K.data() + kNdx * kNz, kNz);
+      Vec<kNdx> v = next.p;  // P_k+1 d_k + p_k+1
+      detail::gemvN(kNdx, kNdx, next.K.data(), kNz, n.d.data(), v.data());
+      Vec<kNz> g = n.g;
+      detail::gemvN(kNz, kNdx, n.AB.data(), kNz, v.data(), g.data());
+      // Rh = L L' (Cholesky, by hand: nu is small), from K's top right block St = Sh' (its
+      // columns are contiguous): V' = St L^-T, F' = -V' L^-1 (so F = -Rh^-1 Sh), P -= V'V.
+      double L[kNu][kNu], inv[kNu];
+      for (int j = 0; j < kNu; ++j) {
+        double d = n.K(kNdx + j, kNdx + j);
+        max_diag = std::max(max_diag, std::abs(d));
+        for (int i = 0; i < j; ++i) d -= L[j][i] * L[j][i];
+        if (!(d > 0.0)) return false;
+        min_pivot = std::min(min_pivot, d);
+        L[j][j] = std::sqrt(d);
+        inv[j] = 1.0 / L[j][j];
+        for (int r = j + 1; r < kNu; ++r) {
+          double v = n.K(kNdx + r, kNdx + j);
+          for (int i = 0; i < j; ++i) v -= L[r][i] * L[j][i];
+          L[r][j] = v * inv[j];
+        }
+      }
+      Mat<kNdx, kNu> Vt = n.K.template topRightCorner<kNdx, kNu>();
+      Vec<kNu> y = g.template tail<kNu>();  // L^-1 rh
+      for (int j = 0; j < kNu; ++j) {
+        for (int i = 0; i < j; ++i) {
+          Vt.col(j) -= L[j][i] * Vt.col(i);
+          y(j) -= L[j][i] * y(i);
+        }
+        Vt.col(j) *= inv[j];
+        y(j) *= inv[j];
+      }
+      // P_k = Qh - V'V, p_k = qh - V'(L^-1 rh); F' = -V' L^-1, f = -L^-T (L^-1 rh).
+      // (Rank-one updates: Eigen's product here would be its packed GEMM, at 16 x 16 x 4 slower
+      // than the FMAs it saves.)
+      auto P = n.K.template topLeftCorner<kNdx, kNdx>();
+      n.p = g.template head<kNdx>();
+      for (int j = 0; j < kNu; ++j) {
+        for (int c = 0; c < kNdx; ++c) P.col(c) -= Vt(c, j) * Vt.col(j);
+        n.p -= y(j) * Vt.col(j);
+      }
+      for (int j = kNu - 1; j >= 0; --j) {
+        n.Ft.col(j) = -Vt.col(j);
+        for (int i = j + 1; i < kNu; ++i) {
+          n.Ft.col(j) -= L[i][j] * n.Ft.col(i);
+          y(j) += L[i][j] * n.f(i);
+        }
+        n.Ft.col(j) *= inv[j];
+        n.f(j) = -y(j) * inv[j];
+      }
+      finite.add(n.Ft.data(), kNu * kNdx);
+      finite.add(n.f.data(), kNu);
+      finite.add(n.p.data(), kNdx);
+    }
+    return finite.finite() && min_pivot > 1e-8 * max_diag;
+  }
+
+  /// The Riccati step from dx0 (after riccati()): du_k = F_k dx_k + f_k, dx_k+1 = A_k dx_k +
+  /// B_k du_k + d_k. It is the condensed QP's solution when it satisfies every bound and row
+  /// (riccatiFeasible()).
+  void riccatiStep(const Tangent& dx0, VectorX& du, std::vector<Tangent>& dx) const noexcept {
+    dx[0] = dx0;
+    for (int k = 0; k < kN; ++k) {
+      const Node& n = nodes_[k];
+      Vec<kNz> z;
+      z.template head<kNdx>() = dx[k];
+      z.template tail<kNu>() = n.f;
+      detail::gemvT(kNu, kNdx, n.Ft.data(), kNdx, dx[k].data(), z.data() + kNdx);
+      du.template segment<kNu>(k * kNu) = z.template tail<kNu>();
+      dx[k + 1] = n.d;
+      detail::gemvT(kNdx, kNz, n.AB.data(), kNz, z.data(), dx[k + 1].data());
+    }
+  }
+
+  /// Whether the step (dx, du) satisfies every input bound (lbu <= du <= ubu, deltas from the
+  /// plan), stage row and terminal row of the linearisation, without tolerance (a step on a
+  /// bound goes to the QP). Node 0's rows without inputs (|Cu_0 row| <= kDropTol) are fixed by
+  /// dx0 and skipped, as condense() drops them; other rows out of the inputs' reach are checked
+  /// (the QP drops them: a violated one only costs the fallback). NaN is a violation.
+  bool riccatiFeasible(const VectorX& du, const std::vector<Tangent>& dx, const VectorX& lbu,
+                       const VectorX& ubu) const noexcept {
+    for (int j = 0; j < kNv; ++j)
+      if (!(du(j) >= lbu(j) && du(j) <= ubu(j))) return false;
+    for (int k = 0; k < kN; ++k) {
+      if constexpr (kNc > 0) {
+        const Node& n = nodes_[k];
+        Vec<kNc> v = n.c;
+        detail::gemvN(kNc, kNdx, n.Cx.data(), kNc, dx[k].data(), v.data());
+        detail::gemvN(kNc, kNu, n.Cu.data(), kNc, du.data() + k * kNu, v.data());
+        for (int i = 0; i < kNc; ++i) {
+          if (k == 0 && !(n.Cu.row(i).norm() > kDropTol)) continue;
+          if (!(v(i) >= n.lo(i) && v(i) <= n.hi(i))) return false;
+        }
+      }
+    }
+    if constexpr (kNcN > 0) {
+      Vec<kNcN> v = cN_;
+      detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, dx[kN].data(), v.data());
+      for (int i = 0; i < kNcN; ++i)
+        if (!(v(i) >= loN_(i) && v(i) <= hiN_(i))) return false;
+    }
+    return true;
   }
 
   const Node& node(int k) const noexcept { return nodes_[k]; }

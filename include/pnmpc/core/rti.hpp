@@ -10,6 +10,17 @@
 //                stored working set; cold: empty working set), softened QP if the hard one is
 //                infeasible, expansion, full step.
 //
+// Riccati shortcut (RtiSettings::riccati_shortcut, on by default): when the last step had no
+// bound or row active, prepare() runs a Riccati recursion on the linearised nodes instead of
+// the condensing (Condensing::riccati(): the backward products only, no forward sweep, no
+// condensed H, A or QP factorisation) and feedback() rolls it out from dx0 (du_k = F_k dx_k +
+// f_k). That step minimises the same QP without its inequalities; when it satisfies every
+// bound and row it is the QP's solution with an empty active set (CoreRiccati tests in
+// tests/core/test_core.cpp), and it is kept. When it violates one, feedback() condenses and
+// solves the QP from its stored working set (info().riccati_fallback): that step costs the
+// recursion on top of the usual one. When H would not be positive definite the recursion
+// declines and prepare() condenses as usual (the QP regularises such H).
+//
 // Bad input: a non-finite x0, or an x0 off the manifold by more than manifold_tolerance, is
 // rejected (InvalidMeasurement); a smaller deviation (float drift of a quaternion) is projected
 // and reported in info().measurement_renormalized. Non-finite node parameters make prepare()
@@ -47,6 +58,11 @@ enum class QpStart {
 struct RtiSettings : SolverSettings {
   ShiftStrategy shift = ShiftStrategy::ResimulateLast;
   QpStart qp_start = QpStart::Factored;
+  /// After a step with no bound or row active, prepare() runs the Riccati recursion instead of
+  /// the condensing, and feedback() keeps the Riccati step when it satisfies every bound and row
+  /// (it is then the QP's solution); otherwise feedback() condenses and solves the QP from the
+  /// stored working set. Off with always_soften (every step then solves the softened QP).
+  bool riccati_shortcut = true;
 };
 
 template <class Problem>
@@ -61,23 +77,29 @@ class RtiSolver {
 
   /// The problem must outlive the solver; it may change its own per-node data between steps.
   explicit RtiSolver(const Problem& problem, const RtiSettings& settings = {})
-      : core_(problem, settings), shift_(settings.shift), start_(settings.qp_start) {}
+      : core_(problem, settings),
+        shift_(settings.shift),
+        start_(settings.qp_start),
+        shortcut_(settings.riccati_shortcut && !settings.always_soften) {}
 
   /// Constant-input rollout from x0 as the first plan.
   void initialize(const State& x0, const Input& u) {
     core_.initialize(x0, u);
     shift_pending_ = false;
     prepared_ = false;
+    unconstrained_ = false;
   }
   void setTrajectory(const std::vector<State>& xs, const std::vector<Input>& us) {
     core_.setTrajectory(xs, us);
     shift_pending_ = false;
     prepared_ = false;
+    unconstrained_ = false;
   }
   /// Parameters of node k for the horizon that starts at the next measurement.
   void setParameter(int k, const Param& p) { core_.setParameter(k, p); }
   void setShiftStrategy(ShiftStrategy s) noexcept { shift_ = s; }
   void setQpStart(QpStart s) noexcept { start_ = s; }
+  void setRiccatiShortcut(bool on) noexcept { shortcut_ = on && !core_.settings().always_soften; }
 
   /// Preparation phase (before the measurement).
   Status prepare() noexcept {
@@ -86,6 +108,8 @@ class RtiSolver {
     info_.prepare_qp_time_us = 0.0;
     prepared_ = false;
     hot_ready_ = false;
+    riccati_ready_ = false;
+    info_.prepare_riccati = false;
     Status st = Status::Solved;
     if (!core_.parametersFinite()) {
       st = Status::InvalidParameters;
@@ -94,7 +118,15 @@ class RtiSolver {
         core_.shift(shift_ == ShiftStrategy::ResimulateLast);
       shift_pending_ = false;
       double cost = 0.0;
-      if (!core_.linearizeAndCondense(cost)) {
+      if (!core_.linearize(cost)) {
+        st = Status::LinearizationFailed;
+      } else if (shortcut_ && unconstrained_ && core_.prepareRiccati()) {
+        info_.objective = cost;
+        info_.max_gap = maxGap();
+        prepared_ = true;
+        riccati_ready_ = true;
+        info_.prepare_riccati = true;
+      } else if (!core_.condense()) {
         st = Status::LinearizationFailed;
       } else {
         info_.objective = cost;
@@ -125,6 +157,8 @@ class RtiSolver {
     info_.softened = false;
     info_.slack_total = info_.slack_max = 0.0;
     info_.measurement_renormalized = false;
+    info_.riccati_step = false;
+    info_.riccati_fallback = false;
     Status st;
     State x0n;
     if (!prepared_) {
@@ -135,27 +169,44 @@ class RtiSolver {
       info_.measurement_renormalized = info_.measurement_deviation > 0.0;
       Tangent dx0;
       core_.model().difference(x0n, core_.states()[0], dx0);
-      const typename Core::Start start = start_ == QpStart::Cold   ? Core::Start::Cold
-                                         : start_ == QpStart::Warm ? Core::Start::Warm
-                                         : hot_ready_              ? Core::Start::Hot
-                                                                   : Core::Start::Warm;
-      const detail::QpOutcome out = core_.solveQp(dx0, start);
+      detail::QpOutcome out;
+      if (riccati_ready_ && core_.solveRiccati(dx0)) {
+        out.status = qp::QpStatus::Optimal;
+        info_.riccati_step = true;
+        st = Status::Solved;
+      } else if (riccati_ready_ && !core_.condense()) {
+        info_.riccati_fallback = true;
+        st = Status::LinearizationFailed;
+      } else {
+        // After a Riccati preparation the QP has no factors for this linearisation: it starts
+        // from its stored working set (empty: the last step had none active), as Warm does.
+        info_.riccati_fallback = riccati_ready_;
+        const typename Core::Start start = start_ == QpStart::Cold ? Core::Start::Cold
+                                           : start_ == QpStart::Warm || riccati_ready_
+                                               ? Core::Start::Warm
+                                           : hot_ready_ ? Core::Start::Hot
+                                                        : Core::Start::Warm;
+        out = core_.solveQp(dx0, start);
+        st = statusOf(out);
+      }
       info_.qp_status = out.status;
       info_.qp_iterations = out.iterations;
       info_.softened = out.softened;
       info_.slack_total = out.slack_total;
       info_.slack_max = out.slack_max;
-      st = statusOf(out);
       if (planUpdated(st)) {
         core_.applyStep(1.0);
         core_.mutableStates()[0] = x0n;
       }
+      unconstrained_ = planUpdated(st) && st == Status::Solved &&
+                       (info_.riccati_step || core_.hardWorkingSetEmpty());
     }
     u0 = planUpdated(st) ? core_.inputs()[0] : safeInput();
     // Time advances by one sample whether or not this step succeeded.
     if (prepared_) shift_pending_ = true;
     prepared_ = false;
     hot_ready_ = false;
+    riccati_ready_ = false;
     info_.status = st;
     info_.feedback_time_us = elapsedUs(t0);
     return st;
@@ -213,8 +264,11 @@ class RtiSolver {
   ShiftStrategy shift_;
   QpStart start_;
   RtiInfo info_;
+  bool shortcut_;
   bool prepared_ = false;
   bool hot_ready_ = false;
+  bool riccati_ready_ = false;  ///< prepare() ran the Riccati recursion, not the condensing
+  bool unconstrained_ = false;  ///< the last step had no bound or row active
   bool shift_pending_ = false;
 };
 

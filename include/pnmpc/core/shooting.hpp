@@ -175,10 +175,13 @@ class Shooting {
 
   // ---- linearisation and QP ----------------------------------------------------------------
   /// Linearise and condense at the stored trajectory; input-bound deltas for the QP.
-  bool linearizeAndCondense(double& cost) noexcept {
+  bool linearizeAndCondense(double& cost) noexcept { return linearize(cost) && condense(); }
+
+  /// Linearise only (the nodes, input bounds and their deltas for the QP): condense() or
+  /// prepareRiccati() follows.
+  bool linearize(double& cost) noexcept {
     cost = cond_.linearize(*problem_, rk4_, xs_, us_, ps_, settings_.regularisation);
     if (!std::isfinite(cost)) return false;
-    if (!cond_.condense()) return false;
     for (int k = 0; k < kN; ++k) {
       lbu_.template segment<kNu>(k * kNu) = cond_.lb.template segment<kNu>(k * kNu) - us_[k];
       ubu_.template segment<kNu>(k * kNu) = cond_.ub.template segment<kNu>(k * kNu) - us_[k];
@@ -188,6 +191,28 @@ class Shooting {
       if (lbu_(j) > ubu_(j)) return false;
     return true;
   }
+
+  /// Condensing of the linearisation (matrix phase and the dx0-independent vectors).
+  bool condense() noexcept { return cond_.condense(); }
+
+  /// Riccati recursion instead of the condensing (Condensing::riccati()); false when the
+  /// condensed H would not be positive definite or something is not finite.
+  bool prepareRiccati() noexcept { return cond_.riccati(); }
+
+  /// The Riccati step for dx0 into du_ and dx_, kept (multipliers zero) when it satisfies every
+  /// bound and row: it is then the condensed QP's solution, with an empty active set. False
+  /// when it violates one (du_, dx_ are then the QP's to overwrite).
+  bool solveRiccati(const Tangent& dx0) noexcept {
+    cond_.riccatiStep(dx0, du_, dx_);
+    if (!cond_.riccatiFeasible(du_, dx_, lbu_, ubu_)) return false;
+    yb_.setZero();
+    yc_.setZero();
+    yc_scaled_.setZero();
+    return true;
+  }
+
+  /// The hard QP's working set is empty (after its last solve): no bound or row was active.
+  bool hardWorkingSetEmpty() const noexcept { return (qp_.workingSet().array() == 0).all(); }
 
   /// The predictive QP at dx0 = 0 (hot-start preparation: factorises H and refreshes the
   /// working set before the measurement arrives).

@@ -38,6 +38,7 @@ typename Controller::Config controllerConfig(const Scenario& s) {
                    : start == "warm" ? QpStart::Warm
                    : start == "cold" ? QpStart::Cold
                                      : QpStart::Factored;
+  c.rti.riccati_shortcut = s.controller.riccati_shortcut;
   return c;
 }
 

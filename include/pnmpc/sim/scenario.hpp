@@ -85,6 +85,8 @@ struct ControllerSettings {
   /// RtiSettings::qp_start (core/rti.hpp) by name: "factored" (the default), "hot", "warm" or
   /// "cold"; the parser accepts only these.
   std::string qp_start = "factored";
+  /// RtiSettings::riccati_shortcut: the Riccati step when nothing was active (core/rti.hpp).
+  bool riccati_shortcut = true;
   GtmrWeights weights;
 };
 

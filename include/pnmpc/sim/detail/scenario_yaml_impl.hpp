@@ -280,8 +280,9 @@ inline ControllerSettings readController(const Field& f) {
   c.qp_max_iterations = m.integer("qp_max_iterations", 1, 100000, 200);
   c.qp_time_budget_us = m.number("qp_time_budget_us", 0.0, 1e7, 0.0, false);
   if (m.has("qp_start")) c.qp_start = m["qp_start"].choice({"factored", "hot", "warm", "cold"});
+  c.riccati_shortcut = m.boolean("riccati_shortcut", true);
   c.weights = readWeights(m["weights"]);
-  m.finish({"type", "state_dependent_rates", "qp_start", "weights"});
+  m.finish({"type", "state_dependent_rates", "qp_start", "riccati_shortcut", "weights"});
   return c;
 }
 
