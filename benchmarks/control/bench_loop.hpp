@@ -66,10 +66,12 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   C ctrl(cfg);
   typename C::State x = startInHover(ctrl, markers);
   const Rk4<M> plant(ctrl.model(), 0.002, 1);
-  std::vector<double> tp, tf, ts;
+  std::vector<double> tp, tf, ts, ts_riccati, ts_qp;
   tp.reserve(1 << 16);
   tf.reserve(1 << 16);
   ts.reserve(1 << 16);
+  ts_riccati.reserve(1 << 16);
+  ts_qp.reserve(1 << 16);
   long step = 0, active = 0, with_active = 0, riccati_steps = 0, riccati_fallbacks = 0;
   int qp_iterations = 0, failures = 0;
   for (auto _ : state) {
@@ -86,6 +88,7 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
     ts.push_back(us(t0, t2));
     qp_iterations += ctrl.info().qp_iterations;
     riccati_steps += ctrl.info().rti.riccati_step ? 1 : 0;
+    (ctrl.info().rti.riccati_step ? ts_riccati : ts_qp).push_back(us(t0, t2));
     riccati_fallbacks += ctrl.info().rti.riccati_fallback ? 1 : 0;
     failures += planUpdated(s) ? 0 : 1;
     // Constraints in play: the hard QP's final working set (bounds and rows).
@@ -101,6 +104,9 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   reportPercentiles(state, tp, "prepare");
   reportPercentiles(state, tf, "feedback");
   reportPercentiles(state, ts, "step");
+  // The steps by kind: Riccati steps, and those that solved the QP (condensed, or fallbacks).
+  reportPercentiles(state, ts_riccati, "riccati_step");
+  reportPercentiles(state, ts_qp, "qp_step");
   state.counters["qp_iter_mean"] = static_cast<double>(qp_iterations) / std::max(1L, step);
   state.counters["active_mean"] = static_cast<double>(active) / std::max(1L, step);
   state.counters["active_step_percent"] =

@@ -86,6 +86,7 @@ void BM_WorstStep_2_20(benchmark::State& state) {
   std::vector<Status> status(kSteps);
   WaypointSchedule schedule;
   long switches = 0, no_plan = 0, softened = 0, capped = 0, rejected = 0, hover = 0;
+  long riccati = 0, fallbacks = 0;
   int max_qp = 0, max_prepare_qp = 0, max_feedback_qp = 0;
   double fov_max = -1e300;
   long fov_violated = 0;
@@ -118,6 +119,8 @@ void BM_WorstStep_2_20(benchmark::State& state) {
       capped += s == Status::QpIterationLimit ? 1 : 0;
       rejected += s == Status::QpIterationRejected ? 1 : 0;
       hover += info.fallback == Fallback::Hover ? 1 : 0;
+      riccati += info.rti.riccati_step ? 1 : 0;
+      fallbacks += info.rti.riccati_fallback ? 1 : 0;
       C::State xn;
       plant.integrate(x, ctrl->command(), xn);
       x = xn;
@@ -165,6 +168,8 @@ void BM_WorstStep_2_20(benchmark::State& state) {
   state.counters["capped"] = double(capped);
   state.counters["capped_rejected"] = double(rejected);
   state.counters["hover"] = double(hover);
+  state.counters["riccati_steps"] = double(riccati);
+  state.counters["riccati_fallbacks"] = double(fallbacks);
   state.counters["fov_max_violation"] = fov_max;
   state.counters["fov_violated_steps"] = double(fov_violated);
 }
