@@ -859,6 +859,9 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
     EXPECT_EQ(ric.info().riccati_step || ric.info().riccati_fallback, ric.info().prepare_riccati);
     riccati += ric.info().riccati_step;
     fallback += ric.info().riccati_fallback;
+    if (ric.info().riccati_fallback) {
+      EXPECT_EQ(ric.info().dropped_rows, 2);  // node 0's rows, by the fallback's condensing
+    }
     active += ric.core().hardWorkingSetEmpty() ? 0 : 1;
     worst_u = std::max(worst_u, (u_ric - u_cond).lpNorm<Eigen::Infinity>());
     if (ric.info().riccati_step && checked < 10) {

@@ -444,8 +444,8 @@ class Condensing {
   /// the cost-to-go P_k+1 in place of W_k+1, no forward sweep, no condensed H or A:
   ///   K_k = Z_k + [A B]'P_k+1 [A B] = [Qh Sh'; Sh Rh],  [qh; rh] = g_k + [A B]'(P_k+1 d_k +
   ///   p_k+1), F_k = -Rh^-1 Sh,  f_k = -Rh^-1 rh,  P_k = Qh + Sh'F_k,  p_k = qh + Sh'f_k,
-  /// from P_N = Q_N, p_N = q_N (with Rh = L L', V = L^-1 Sh: P_k = Qh - V'V, symmetric as
-  /// computed). The pivots Rh_k are the diagonal blocks of the block LDL' of the
+  /// from P_N = Q_N, p_N = q_N (with Rh = L L', V = L^-1 Sh: P_k = Qh - V'V, the update
+  /// symmetric as computed). The pivots Rh_k are the diagonal blocks of the block LDL' of the
   /// condensed H in reverse order (u_N-1 first, the order of the QP's Cholesky), so they are
   /// all positive definite iff H is. Returns false when a pivot is not (pivot^2 of its Cholesky
   /// at most 1e-8 max(1, max diag Rh): the QP, which regularises near-singular H, is then the

@@ -181,6 +181,7 @@ class RtiSolver {
         // After a Riccati preparation the QP has no factors for this linearisation: it starts
         // from its stored working set (empty: the last step had none active), as Warm does.
         info_.riccati_fallback = riccati_ready_;
+        if (riccati_ready_) info_.dropped_rows = core_.condensing().droppedRows();
         const typename Core::Start start = start_ == QpStart::Cold ? Core::Start::Cold
                                            : start_ == QpStart::Warm || riccati_ready_
                                                ? Core::Start::Warm
