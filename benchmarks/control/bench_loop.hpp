@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <vector>
 
@@ -43,6 +45,20 @@ inline void reportPercentiles(benchmark::State& state, std::vector<double>& t, c
   state.counters[p + "_max_us"] = t.back();
 }
 
+/// PNMPC_LOOP_CSV=path writes one line per step of a loop benchmark (step, step_us, kind: r a
+/// Riccati step, f a fallback, q a QP step) to path, for scripts/plot_loops.py; select one loop
+/// with --benchmark_filter (each loop rewrites the file). Called after the loop, outside the
+/// timed region.
+inline void writeLoopCsv(const std::vector<double>& ts, const std::vector<char>& kind) {
+  const char* path = std::getenv("PNMPC_LOOP_CSV");
+  if (path == nullptr) return;
+  if (std::FILE* f = std::fopen(path, "w")) {
+    std::fprintf(f, "step,step_us,kind\n");
+    for (std::size_t i = 0; i < ts.size(); ++i) std::fprintf(f, "%zu,%.3f,%c\n", i, ts[i], kind[i]);
+    std::fclose(f);
+  }
+}
+
 /// The start of every loop benchmark: at rest in hover at (0, 0, 1), level, the controller
 /// reset there and given the features' world positions. Returns that state.
 template <class C>
@@ -67,6 +83,8 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   typename C::State x = startInHover(ctrl, markers);
   const Rk4<M> plant(ctrl.model(), 0.002, 1);
   std::vector<double> tp, tf, ts, ts_riccati, ts_qp;
+  std::vector<char> kind;  // per step: 'r' Riccati step, 'f' fallback, 'q' QP step
+  kind.reserve(1 << 16);
   tp.reserve(1 << 16);
   tf.reserve(1 << 16);
   ts.reserve(1 << 16);
@@ -89,6 +107,9 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
     qp_iterations += ctrl.info().qp_iterations;
     riccati_steps += ctrl.info().rti.riccati_step ? 1 : 0;
     (ctrl.info().rti.riccati_step ? ts_riccati : ts_qp).push_back(us(t0, t2));
+    kind.push_back(ctrl.info().rti.riccati_step       ? 'r'
+                   : ctrl.info().rti.riccati_fallback ? 'f'
+                                                      : 'q');
     riccati_fallbacks += ctrl.info().rti.riccati_fallback ? 1 : 0;
     failures += planUpdated(s) ? 0 : 1;
     // Constraints in play: the hard QP's final working set (bounds and rows).
@@ -101,6 +122,7 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
     x = xn;
     ++step;
   }
+  writeLoopCsv(ts, kind);
   reportPercentiles(state, tp, "prepare");
   reportPercentiles(state, tf, "feedback");
   reportPercentiles(state, ts, "step");
