@@ -90,7 +90,7 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   ts.reserve(1 << 16);
   ts_riccati.reserve(1 << 16);
   ts_qp.reserve(1 << 16);
-  long step = 0, active = 0, with_active = 0, riccati_steps = 0, riccati_fallbacks = 0;
+  long step = 0, active = 0, with_active = 0;
   int qp_iterations = 0, failures = 0;
   for (auto _ : state) {
     const ReferencePoint& ref = (step / period) % 2 == 0 ? ref_a : ref_b;
@@ -105,12 +105,10 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
     tf.push_back(us(t1, t2));
     ts.push_back(us(t0, t2));
     qp_iterations += ctrl.info().qp_iterations;
-    riccati_steps += ctrl.info().rti.riccati_step ? 1 : 0;
     (ctrl.info().rti.riccati_step ? ts_riccati : ts_qp).push_back(us(t0, t2));
     kind.push_back(ctrl.info().rti.riccati_step       ? 'r'
                    : ctrl.info().rti.riccati_fallback ? 'f'
                                                       : 'q');
-    riccati_fallbacks += ctrl.info().rti.riccati_fallback ? 1 : 0;
     failures += planUpdated(s) ? 0 : 1;
     // Constraints in play: the hard QP's final working set (bounds and rows).
     const auto& ws = ctrl.solver().core().qp().workingSet();
@@ -135,10 +133,11 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
       100.0 * static_cast<double>(with_active) / static_cast<double>(std::max(1L, step));
   // Steps that were the Riccati step (nothing active, no QP), and those whose Riccati step
   // violated a bound or row (condensed and solved in feedback()).
+  const double fallbacks = double(std::count(kind.begin(), kind.end(), 'f'));
   state.counters["riccati_step_percent"] =
-      100.0 * static_cast<double>(riccati_steps) / static_cast<double>(std::max(1L, step));
+      100.0 * static_cast<double>(ts_riccati.size()) / static_cast<double>(std::max(1L, step));
   state.counters["riccati_fallback_percent"] =
-      100.0 * static_cast<double>(riccati_fallbacks) / static_cast<double>(std::max(1L, step));
+      100.0 * fallbacks / static_cast<double>(std::max(1L, step));
   state.counters["failures"] = failures;
 }
 

@@ -170,23 +170,22 @@ class RtiSolver {
       Tangent dx0;
       core_.model().difference(x0n, core_.states()[0], dx0);
       detail::QpOutcome out;
-      if (riccati_ready_ && core_.solveRiccati(dx0)) {
+      info_.riccati_step = riccati_ready_ && core_.solveRiccati(dx0);
+      info_.riccati_fallback = riccati_ready_ && !info_.riccati_step;
+      if (info_.riccati_step) {
         out.status = qp::QpStatus::Optimal;
-        info_.riccati_step = true;
         st = Status::Solved;
-      } else if (riccati_ready_ && !core_.condense()) {
-        info_.riccati_fallback = true;
+      } else if (info_.riccati_fallback && !core_.condense()) {
         st = Status::LinearizationFailed;
       } else {
-        // After a Riccati preparation the QP has no factors for this linearisation: it starts
-        // from its stored working set (empty: the last step had none active), as Warm does.
-        info_.riccati_fallback = riccati_ready_;
-        if (riccati_ready_) info_.dropped_rows = core_.condensing().droppedRows();
-        const typename Core::Start start = start_ == QpStart::Cold ? Core::Start::Cold
-                                           : start_ == QpStart::Warm || riccati_ready_
-                                               ? Core::Start::Warm
-                                           : hot_ready_ ? Core::Start::Hot
-                                                        : Core::Start::Warm;
+        // After a Riccati preparation hot_ready_ is false: the QP has no factors for this
+        // linearisation and starts from its stored working set (empty: the last step had none
+        // active), as Warm does.
+        if (info_.riccati_fallback) info_.dropped_rows = core_.condensing().droppedRows();
+        const typename Core::Start start = start_ == QpStart::Cold   ? Core::Start::Cold
+                                           : start_ == QpStart::Warm ? Core::Start::Warm
+                                           : hot_ready_              ? Core::Start::Hot
+                                                                     : Core::Start::Warm;
         out = core_.solveQp(dx0, start);
         st = statusOf(out);
       }
