@@ -10,10 +10,11 @@ Usage:
       "Riccati shortcut (default)=build/seed.csv" "condensed every step=build/seed_condensed.csv" \\
       --title "Seed configuration" --targets 15,30
 
-Each CSV has one line per control step (step, step_us, kind: r a Riccati step, f a fallback, q a
-step that solved the QP). Each series is drawn as an outlined histogram (log y) with its median
-and p99 marked; a series with Riccati steps also shows them filled. --targets draws vertical
-lines at the given times (µs).
+Each CSV has one line per control step (step, step_us, kind: r a Riccati step with nothing
+active, a a Riccati step that held a working set, f a fallback, q a step that solved the QP).
+Each series is drawn as an outlined histogram (log y) with its median and p99 marked; a series
+with Riccati steps also shows them filled. --targets draws vertical lines at the given times
+(µs).
 """
 import argparse
 import csv
@@ -55,10 +56,12 @@ def main():
     fig, ax = plt.subplots(figsize=(10, 5))
     for i, (label, t, kind) in enumerate(data):
         c = colors[i % len(colors)]
-        ric = t[kind == "r"]
+        ric = t[(kind == "r") | (kind == "a")]
         if ric.size:
+            held = np.count_nonzero(kind == "a")
             ax.hist(ric, bins=bins, color=c, alpha=0.35,
-                    label=f"{label}: Riccati steps ({100.0 * ric.size / t.size:.0f} %)")
+                    label=f"{label}: Riccati steps ({100.0 * ric.size / t.size:.1f} %, "
+                    f"{100.0 * held / t.size:.1f} % with a working set)")
         p50, p99 = np.percentile(t, 50), np.percentile(t, 99)
         ax.hist(t, bins=bins, histtype="step", color=c, linewidth=1.5,
                 label=f"{label}: all {t.size} steps, median {p50:.1f} µs, p99 {p99:.1f} µs")

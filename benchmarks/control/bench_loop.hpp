@@ -82,13 +82,16 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   C ctrl(cfg);
   typename C::State x = startInHover(ctrl, markers);
   const Rk4<M> plant(ctrl.model(), 0.002, 1);
-  std::vector<double> tp, tf, ts, ts_riccati, ts_qp;
-  std::vector<char> kind;  // per step: 'r' Riccati step, 'f' fallback, 'q' QP step
+  std::vector<double> tp, tf, ts, ts_riccati, ts_held, ts_qp;
+  // Per step: 'r' Riccati step with nothing active, 'a' one with a working set, 'f' fallback,
+  // 'q' QP step.
+  std::vector<char> kind;
   kind.reserve(1 << 16);
   tp.reserve(1 << 16);
   tf.reserve(1 << 16);
   ts.reserve(1 << 16);
   ts_riccati.reserve(1 << 16);
+  ts_held.reserve(1 << 16);
   ts_qp.reserve(1 << 16);
   long step = 0, active = 0, with_active = 0;
   int qp_iterations = 0, failures = 0;
@@ -105,10 +108,11 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
     tf.push_back(us(t1, t2));
     ts.push_back(us(t0, t2));
     qp_iterations += ctrl.info().qp_iterations;
-    (ctrl.info().rti.riccati_step ? ts_riccati : ts_qp).push_back(us(t0, t2));
-    kind.push_back(ctrl.info().rti.riccati_step       ? 'r'
-                   : ctrl.info().rti.riccati_fallback ? 'f'
-                                                      : 'q');
+    const RtiInfo& rti = ctrl.info().rti;
+    (rti.riccati_step ? ts_riccati : ts_qp).push_back(us(t0, t2));
+    const bool held = rti.riccati_step && (rti.riccati_rows > 0 || rti.riccati_changes > 0);
+    if (held) ts_held.push_back(us(t0, t2));
+    kind.push_back(held ? 'a' : rti.riccati_step ? 'r' : rti.riccati_fallback ? 'f' : 'q');
     failures += planUpdated(s) ? 0 : 1;
     // Constraints in play: the hard QP's final working set (bounds and rows).
     const auto& ws = ctrl.solver().core().qp().workingSet();
@@ -124,18 +128,22 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
   reportPercentiles(state, tp, "prepare");
   reportPercentiles(state, tf, "feedback");
   reportPercentiles(state, ts, "step");
-  // The steps by kind: Riccati steps, and those that solved the QP (condensed, or fallbacks).
+  // The steps by kind: Riccati steps (those among them that held a working set), and those
+  // that solved the QP (condensed, or fallbacks).
   reportPercentiles(state, ts_riccati, "riccati_step");
+  reportPercentiles(state, ts_held, "riccati_held_step");
   reportPercentiles(state, ts_qp, "qp_step");
   state.counters["qp_iter_mean"] = static_cast<double>(qp_iterations) / std::max(1L, step);
   state.counters["active_mean"] = static_cast<double>(active) / std::max(1L, step);
   state.counters["active_step_percent"] =
       100.0 * static_cast<double>(with_active) / static_cast<double>(std::max(1L, step));
-  // Steps that were the Riccati step (nothing active, no QP), and those whose Riccati step
-  // violated a bound or row (condensed and solved in feedback()).
+  // Steps that were the Riccati step (no QP; those that held a working set), and those whose
+  // Riccati step failed its check (condensed and solved in feedback()).
   const double fallbacks = double(std::count(kind.begin(), kind.end(), 'f'));
   state.counters["riccati_step_percent"] =
       100.0 * static_cast<double>(ts_riccati.size()) / static_cast<double>(std::max(1L, step));
+  state.counters["riccati_held_percent"] =
+      100.0 * static_cast<double>(ts_held.size()) / static_cast<double>(std::max(1L, step));
   state.counters["riccati_fallback_percent"] =
       100.0 * fallbacks / static_cast<double>(std::max(1L, step));
   state.counters["failures"] = failures;

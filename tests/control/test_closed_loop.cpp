@@ -207,9 +207,11 @@ TEST(ClosedLoop, TiltedHexaHoldsATiltedHoverWithThrustBoundsActive) {
 
 // The Riccati shortcut (RtiSettings::riccati_shortcut, the default) against condensing every
 // step: the quad with both pairs holding a hover near the start (nothing active: Riccati steps),
-// then flying the hover-to-hover (thrust-rate bounds and FoV rows active: fallbacks, then
-// condensed steps). Both controllers see the same plant state, driven by the condensing one;
-// their commands agree to round-off on every step.
+// then flying the hover-to-hover (thrust-rate bounds and FoV rows active: Riccati steps that
+// hold the working set, fallbacks where it changes more than they may change it, condensed steps
+// where it is over the cap: most of them here, with FoV rows active along the horizon). Both
+// controllers see the same plant state, driven by the condensing one; their commands agree to
+// round-off on every step.
 TEST(ClosedLoop, TheRiccatiShortcutGivesTheCondensedCommands) {
   using C = PerceptiveController<4, 2, 20>;
   C::Config cfg;
@@ -231,7 +233,7 @@ TEST(ClosedLoop, TheRiccatiShortcutGivesTheCondensedCommands) {
     cond.setFeatureWorld(j, markers[j]);
   }
   const Rk4<Gtmr<4>> plant(ric.model(), 0.002, 1);
-  int riccati = 0, fallback = 0, active = 0;
+  int riccati = 0, held = 0, fallback = 0, active = 0;
   double worst = 0.0;
   for (int step = 0; step < 2500; ++step) {
     ReferencePoint ref;
@@ -242,8 +244,10 @@ TEST(ClosedLoop, TheRiccatiShortcutGivesTheCondensedCommands) {
     }
     ASSERT_TRUE(planUpdated(ric.step(x))) << step;
     ASSERT_TRUE(planUpdated(cond.step(x))) << step;
-    riccati += ric.info().rti.riccati_step;
-    fallback += ric.info().rti.riccati_fallback;
+    const RtiInfo& info = ric.info().rti;
+    riccati += info.riccati_step;
+    held += info.riccati_step && (info.riccati_rows > 0 || info.riccati_changes > 0);
+    fallback += info.riccati_fallback;
     active += cond.solver().core().hardWorkingSetEmpty() ? 0 : 1;
     const C::Input u = cond.command();
     worst = std::max(
@@ -257,9 +261,9 @@ TEST(ClosedLoop, TheRiccatiShortcutGivesTheCondensedCommands) {
   EXPECT_GT(active, 500);
   EXPECT_LT(worst, 1e-6);
   std::printf(
-      "2,500 steps: %d Riccati steps, %d fallbacks, %d with constraints active; commands within "
-      "%.1e (relative) of condensing every step\n",
-      riccati, fallback, active, worst);
+      "2,500 steps: %d Riccati steps (%d holding a working set), %d fallbacks, %d with "
+      "constraints active; commands within %.1e (relative) of condensing every step\n",
+      riccati, held, fallback, active, worst);
 }
 
 TEST(ClosedLoop, PrepareAndFeedbackAllocateNothing) {
@@ -269,6 +273,7 @@ TEST(ClosedLoop, PrepareAndFeedbackAllocateNothing) {
   cfg.vehicle = presets::quadrotorX();
   cfg.cameras = {test::frontCamera(), test::downCamera()};
   cfg.pairs = {{0}, {1}};
+  cfg.rti.riccati_max_rows = 16;  // the jump below then also has steps over the cap (condensed)
   C ctrl(cfg);
   Gtmr<4>::Thrusts g;
   ctrl.model().hoverThrusts(quatIdentity(), g);
@@ -280,18 +285,22 @@ TEST(ClosedLoop, PrepareAndFeedbackAllocateNothing) {
   ctrl.setFeatureWorld(1, Eigen::Vector3d::Zero());
   ctrl.step(x);  // first step outside the count: caches warm
   test::AllocationCounter counter;
-  int riccati = 0, condensed = 0;
+  int riccati = 0, held = 0, condensed = 0;
   for (int step = 0; step < 50; ++step) {
+    if (step == 30) ref.p = Eigen::Vector3d(3.0, -1.0, 2.0);  // a jump: many rows active
     for (int k = 0; k <= C::kHorizon; ++k) ctrl.setReference(k, ref);
     ctrl.setFeatureFromCamera(1, Eigen::Vector3d(0.0, 0.0, 0.95), x);
     ctrl.prepare();
     x(0) += 1e-3;
     ctrl.feedback(x);
-    riccati += ctrl.info().rti.riccati_step;
-    condensed += ctrl.info().rti.prepare_riccati ? 0 : 1;
+    const RtiInfo& info = ctrl.info().rti;
+    riccati += info.riccati_step;
+    held += info.riccati_step && (info.riccati_rows > 0 || info.riccati_changes > 0);
+    condensed += info.prepare_riccati ? 0 : 1;
   }
   EXPECT_EQ(counter.count(), 0);
   EXPECT_GT(riccati, 0) << "the count should cover Riccati steps";
+  EXPECT_GT(held, 0) << "with working sets held";
   EXPECT_GT(condensed, 0) << "and condensed ones";
 }
 

@@ -239,12 +239,16 @@ State closedLoop(RtiSolver<Problem>& rti, const Problem& prob, State x, int step
 
 struct SparseKktResult {
   double du_error = 0.0, dx_error = 0.0;
+  double y_error = 0.0;  ///< the solver's multipliers of the working set against the KKT system's
+  int wrong_signs = 0;   ///< KKT multipliers of the wrong sign (y < 0 at a lower side, > 0 upper)
   int active_rows = 0, active_bounds = 0;
   double max_gap = 0.0;
 };
 
 // Solves the sparse (uncondensed) equality-constrained QP of the linearisation at (xs, us) with
-// the QP's final working set imposed, and compares with the condensed step.
+// the QP's final working set imposed, and compares with the solver's step and multipliers (the
+// QP's convention: H du + h = sum of y a over the active entries, so y = -lambda of the KKT
+// system [H E'; E 0] [z; lambda] = [-g; e]).
 SparseKktResult compareWithSparseKkt(const Problem& prob, const std::vector<State>& xs,
                                      const std::vector<Input>& us, const Param& p, const State& x0,
                                      const RtiSolver<Problem>& rti) {
@@ -309,6 +313,7 @@ SparseKktResult compareWithSparseKkt(const Problem& prob, const std::vector<Stat
   // The working set of the QP, imposed as equalities.
   const auto& ws = rti.core().qp().workingSet();
   constexpr int nv = kN * nu;
+  std::vector<int> entry;  // per imposed entry: its QP index (bounds, then nv + row)
   for (int j = 0; j < nv; ++j) {
     if (ws(j) == 0) continue;
     const int k = j / nu, i = j % nu;
@@ -318,6 +323,7 @@ SparseKktResult compareWithSparseKkt(const Problem& prob, const std::vector<Stat
     row(idu(k) + i) = 1.0;
     E.push_back(row);
     e.push_back((ws(j) < 0 ? lo(i) : hi(i)) - us[k](i));
+    entry.push_back(j);
     ++res.active_bounds;
   }
   for (int g = 0; g < kN * 2 + 1; ++g) {
@@ -343,6 +349,7 @@ SparseKktResult compareWithSparseKkt(const Problem& prob, const std::vector<Stat
     }
     E.push_back(row);
     e.push_back(rhs);
+    entry.push_back(nv + g);
     ++res.active_rows;
   }
   const int m = static_cast<int>(E.size());
@@ -363,6 +370,14 @@ SparseKktResult compareWithSparseKkt(const Problem& prob, const std::vector<Stat
   for (int k = 0; k <= kN; ++k)
     res.dx_error = std::max(
         res.dx_error, (sol.segment(idx(k), nx) - rti.core().dx()[k]).lpNorm<Eigen::Infinity>());
+  const int first = m - static_cast<int>(entry.size());  // after x_0 and the dynamics
+  for (std::size_t i = 0; i < entry.size(); ++i) {
+    const int c = entry[i];
+    const double y = -sol(nw + first + static_cast<int>(i));
+    const double y_solver = c < nv ? rti.core().boundDuals()(c) : rti.core().rowDuals()(c - nv);
+    res.y_error = std::max(res.y_error, std::abs(y - y_solver) / std::max(1.0, std::abs(y)));
+    if ((ws(c) == -1 && y < 0.0) || (ws(c) == 1 && y > 0.0)) ++res.wrong_signs;
+  }
   return res;
 }
 
@@ -370,6 +385,7 @@ TEST(CoreCondensing, StepEqualsSparseKktSolution) {
   const Problem prob;
   RtiSettings s;
   s.shift = ShiftStrategy::DuplicateLast;  // leaves gaps in the shifted plan
+  s.riccati_shortcut = false;              // the condensed QP's step (CoreRiccati: the other)
   RtiSolver<Problem> rti(prob, s);
   setAllParams(rti, detourParam());
   State x = test::Unicycle::makeState(0, 0, 0, 0);
@@ -388,8 +404,12 @@ TEST(CoreCondensing, StepEqualsSparseKktSolution) {
   EXPECT_GT(r.max_gap, 1e-6) << "the comparison should include shooting gaps";
   EXPECT_LT(r.du_error, 1e-9);
   EXPECT_LT(r.dx_error, 1e-9);
-  std::printf("condensed vs sparse KKT: du %.2e dx %.2e (%d rows, %d bounds active, gap %.2e)\n",
-              r.du_error, r.dx_error, r.active_rows, r.active_bounds, r.max_gap);
+  EXPECT_LT(r.y_error, 1e-8);
+  EXPECT_EQ(r.wrong_signs, 0);
+  std::printf(
+      "condensed vs sparse KKT: du %.2e dx %.2e multipliers %.2e (%d rows, %d bounds active, gap "
+      "%.2e)\n",
+      r.du_error, r.dx_error, r.y_error, r.active_rows, r.active_bounds, r.max_gap);
 }
 
 TEST(CoreCondensing, UnreachableInitialRowsAreDropped) {
@@ -821,74 +841,151 @@ TEST(CoreRti, FactoredStartGivesTheHotStartsCommandsWithOneSolvePerStep) {
       hot_prepare, hot_feedback, fac_feedback, fac_changing, worst);
 }
 
-// The Riccati shortcut (RtiSettings::riccati_shortcut): after a step with nothing active,
-// prepare() runs the Riccati recursion and feedback() keeps its step if it satisfies every bound
-// and row. To a near reference (nothing active after the first steps), then on the detour (input
-// bounds and obstacle rows active), the closed loop gives the commands of the solver that
-// condenses every step, through Riccati steps and fallbacks alike; each Riccati
-// step solves the sparse KKT system of the linearisation with nothing active (its certificate),
-// shooting gaps included (DuplicateLast leaves them).
+// The Riccati shortcut (RtiSettings::riccati_shortcut): after a step of the hard QP (or a
+// Riccati step), prepare() runs the Riccati recursion with the responses to that step's working
+// set, and feedback() keeps its step when it satisfies the QP's KKT conditions, after at most
+// RtiSettings::riccati_max_changes working-set changes. To a near reference (nothing active after
+// the first steps), then on the detour (input bounds and obstacle rows active, up to 20 of them),
+// the closed loop gives the commands of the solver that condenses every step, through Riccati
+// steps (with nothing active, with a working set held, with changes made) and fallbacks alike;
+// so does a solver that holds at most 8 entries (riccati_max_rows) and condenses past them. Each
+// Riccati step checked solves the sparse KKT system of the linearisation with the working set it
+// ended with, multipliers included and of the right signs (its certificate), shooting gaps included
+// (DuplicateLast leaves them).
 TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
   const Problem prob;
   RtiSettings s_ric, s_cond;
   s_ric.shift = s_cond.shift = ShiftStrategy::DuplicateLast;
   s_cond.riccati_shortcut = false;
-  RtiSolver<Problem> ric(prob, s_ric), cond(prob, s_cond);
+  RtiSettings s_small = s_ric;
+  constexpr int kSmall = 8;
+  s_small.riccati_max_rows = kSmall;
+  RtiSolver<Problem> ric(prob, s_ric), cond(prob, s_cond), small(prob, s_small);
   setAllParams(ric, nearParam());
   setAllParams(cond, nearParam());
+  setAllParams(small, nearParam());
   State x = test::Unicycle::makeState(0, 0, 0, 0);
   ric.initialize(x, Input::Zero());
   cond.initialize(x, Input::Zero());
+  small.initialize(x, Input::Zero());
   const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
-  int riccati = 0, fallback = 0, checked = 0, active = 0;
-  double worst_u = 0.0, worst_kkt = 0.0, gap = 0.0;
+  int riccati = 0, held = 0, changed = 0, fallback = 0, active = 0, declined = 0, largest = 0;
+  int checked_free = 0, checked_held = 0, last_ws = 0, last_ws_small = 0;
+  double worst_u = 0.0, worst_kkt = 0.0, worst_y = 0.0, gap = 0.0;
   for (int i = 0; i < 120; ++i) {
     if (i == 60) {
       setAllParams(ric, detourParam());
       setAllParams(cond, detourParam());
+      setAllParams(small, detourParam());
     }
     const Param& param = i < 60 ? nearParam() : detourParam();
     ASSERT_EQ(ric.prepare(), Status::Solved) << i;
     ASSERT_EQ(cond.prepare(), Status::Solved) << i;
+    ASSERT_EQ(small.prepare(), Status::Solved) << i;
     EXPECT_FALSE(cond.info().prepare_riccati);
+    if (i > 0 && last_ws_small > kSmall) {
+      EXPECT_FALSE(small.info().prepare_riccati) << i << ": a working set over the cap condenses";
+      ++declined;
+    }
+    if (ric.info().prepare_riccati) {
+      EXPECT_EQ(ric.info().riccati_rows, last_ws) << i;
+    }
     const std::vector<State> xs = ric.states();
     const std::vector<Input> us = ric.inputs();
-    Input u_ric, u_cond;
+    Input u_ric, u_cond, u_small;
     ASSERT_EQ(ric.feedback(x, u_ric), Status::Solved) << i;
     ASSERT_EQ(cond.feedback(x, u_cond), Status::Solved) << i;
-    EXPECT_EQ(ric.info().riccati_step || ric.info().riccati_fallback, ric.info().prepare_riccati);
-    riccati += ric.info().riccati_step;
-    fallback += ric.info().riccati_fallback;
-    if (ric.info().riccati_fallback) {
-      EXPECT_EQ(ric.info().dropped_rows, 2);  // node 0's rows, by the fallback's condensing
+    ASSERT_EQ(small.feedback(x, u_small), Status::Solved) << i;
+    worst_u = std::max(worst_u, (u_small - u_cond).lpNorm<Eigen::Infinity>());
+    last_ws_small = static_cast<int>((small.core().qp().workingSet().array() != 0).count());
+    const RtiInfo& info = ric.info();
+    EXPECT_EQ(info.riccati_step || info.riccati_fallback, info.prepare_riccati);
+    const int ws = static_cast<int>((ric.core().qp().workingSet().array() != 0).count());
+    riccati += info.riccati_step;
+    const bool with_ws = info.riccati_step && (info.riccati_rows > 0 || info.riccati_changes > 0);
+    held += with_ws;
+    changed += info.riccati_step && info.riccati_changes > 0;
+    fallback += info.riccati_fallback;
+    if (info.riccati_fallback) {
+      EXPECT_EQ(info.dropped_rows, 2);  // node 0's rows, by the fallback's condensing
     }
-    active += ric.core().hardWorkingSetEmpty() ? 0 : 1;
+    active += ws > 0;
     worst_u = std::max(worst_u, (u_ric - u_cond).lpNorm<Eigen::Infinity>());
-    if (ric.info().riccati_step && checked < 10) {
-      EXPECT_EQ(ric.info().qp_iterations, 0);
-      EXPECT_TRUE(ric.core().hardWorkingSetEmpty());
-      const SparseKktResult r = compareWithSparseKkt(prob, xs, us, param, x, ric);
-      EXPECT_EQ(r.active_rows + r.active_bounds, 0);
-      worst_kkt = std::max({worst_kkt, r.du_error, r.dx_error});
-      gap = std::max(gap, r.max_gap);
-      ++checked;
+    if (info.riccati_step) {
+      EXPECT_EQ(info.qp_iterations, 0);
+      EXPECT_LE(info.riccati_changes, s_ric.riccati_max_changes);
+      EXPECT_LE(ws, s_ric.riccati_max_rows);
+      largest = std::max(largest, ws);
+      int& checked = with_ws ? checked_held : checked_free;
+      if (checked < 10) {
+        const SparseKktResult r = compareWithSparseKkt(prob, xs, us, param, x, ric);
+        EXPECT_EQ(r.active_rows + r.active_bounds, ws) << i;
+        EXPECT_EQ(r.wrong_signs, 0) << i;
+        worst_kkt = std::max({worst_kkt, r.du_error, r.dx_error});
+        worst_y = std::max(worst_y, r.y_error);
+        gap = std::max(gap, r.max_gap);
+        ++checked;
+      }
     }
+    last_ws = ws;
     State xn;
     plant.integrate(x, u_cond, xn);  // both follow the same plant state
     x = xn;
   }
   EXPECT_GT(riccati, 20);
-  EXPECT_GT(fallback, 0) << "the loop should leave the unconstrained region at least once";
+  EXPECT_GT(held, 3) << "Riccati steps should hold working sets on the detour";
+  EXPECT_GT(changed, 2) << "and change them";
+  EXPECT_GT(fallback, 0) << "the loop should fail the check at least once";
+  EXPECT_GT(declined, 0) << "and grow a working set over the small cap";
+  EXPECT_GT(largest, kSmall) << "which the default cap holds";
   EXPECT_GT(active, 5) << "and have steps with rows or bounds active";
-  EXPECT_EQ(checked, 10);
+  EXPECT_EQ(checked_free, 10);
+  EXPECT_GE(checked_held, 4);
   EXPECT_GT(gap, 1e-6) << "the certificate should include shooting gaps";
   EXPECT_LT(worst_kkt, 1e-9);
+  EXPECT_LT(worst_y, 1e-7);
   EXPECT_LT(worst_u, 1e-9);
   std::printf(
-      "Riccati shortcut over 120 steps: %d Riccati steps, %d fallbacks, %d with constraints "
-      "active; commands within %.1e of condensing every step, sparse KKT within %.1e (gaps up "
-      "to %.1e)\n",
-      riccati, fallback, active, worst_u, worst_kkt, gap);
+      "Riccati shortcut over 120 steps: %d Riccati steps (%d holding a working set of up to %d "
+      "entries, %d changing it), %d fallbacks, %d steps with constraints active, %d condensed "
+      "with at most %d held; commands within %.1e of condensing every step; sparse KKT within "
+      "%.1e, multipliers %.1e relative (%d + %d steps checked, gaps up to %.1e)\n",
+      riccati, held, largest, changed, fallback, active, declined, kSmall, worst_u, worst_kkt,
+      worst_y, checked_free, checked_held, gap);
+}
+
+// The Riccati step's settings are checked at construction, by name.
+TEST(CoreRiccati, SettingsOutOfRangeAreRejectedByName) {
+  const Problem prob;
+  for (const auto& [field, bad] : std::vector<std::pair<std::string, RtiSettings>>{
+           {"riccati_max_rows",
+            [] {
+              RtiSettings b;
+              b.riccati_max_rows = -1;
+              return b;
+            }()},
+           {"riccati_max_rows",
+            [] {
+              RtiSettings b;
+              b.riccati_max_rows = Condensing<Problem>::kRiccatiRows + 1;
+              return b;
+            }()},
+           {"riccati_max_changes", [] {
+              RtiSettings b;
+              b.riccati_max_changes = -1;
+              return b;
+            }()}}) {
+    try {
+      RtiSolver<Problem> bad_solver(prob, bad);
+      ADD_FAILURE() << "expected a throw for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+  RtiSettings edge;
+  edge.riccati_max_rows = Condensing<Problem>::kRiccatiRows;
+  edge.riccati_max_changes = 0;
+  EXPECT_NO_THROW(RtiSolver<Problem>(prob, edge));
 }
 
 // A Hessian that is not positive definite (no cost at all: H = 0) is the QP's to regularise: the
@@ -1067,14 +1164,18 @@ TEST(CoreLoop, PrepareFeedbackAndSqpAllocateNothing) {
     plant.integrate(x, u, xn);
     x = xn;
   }
-  // The Riccati shortcut: to a near reference (Riccati steps), then a far one (a fallback).
+  // The Riccati shortcut: to a near reference (Riccati steps), then a far one (a fallback, then
+  // Riccati steps that hold and change working sets).
+  int held = 0;
   for (int i = 0; i < 40; ++i) {
     if (i == 30) setAllParams(rti_near, detourParam());
     rti_near.prepare();
     Input u;
     solved += rti_near.feedback(x_near, u) == Status::Solved;
-    riccati += rti_near.info().riccati_step;
-    fallback += rti_near.info().riccati_fallback;
+    const RtiInfo& info = rti_near.info();
+    riccati += info.riccati_step;
+    held += info.riccati_step && info.riccati_changes > 0;
+    fallback += info.riccati_fallback;
     State xn;
     plant.integrate(x_near, u, xn);
     x_near = xn;
@@ -1093,6 +1194,7 @@ TEST(CoreLoop, PrepareFeedbackAndSqpAllocateNothing) {
   EXPECT_EQ(solved, 80);
   EXPECT_GT(riccati, 0) << "the counted loop should include Riccati steps";
   EXPECT_GT(fallback, 0) << "and a fallback from one";
+  EXPECT_GT(held, 0) << "and Riccati steps that change their working set";
   EXPECT_EQ(bad_status, Status::InvalidMeasurement);
   EXPECT_EQ(infeasible, Status::QpInfeasible);
   EXPECT_EQ(sqp_status, SqpStatus::Converged);

@@ -38,6 +38,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -126,6 +127,11 @@ class Condensing {
   using VectorX = Eigen::VectorXd;
 
   static constexpr int kNz = kNdx + kNu;  ///< (dx, du) of one node
+  /// Most bounds and rows a Riccati step holds active (riccatiWorkingSet()); a larger working set
+  /// goes to the condensed QP.
+  static constexpr int kRiccatiRows = 32;
+  /// Working-set codes (those of qp::ActiveSetQp): at the lower side, the upper, an equality.
+  static constexpr int kWsLower = -1, kWsUpper = 1, kWsEquality = 2;
 
  private:
   // Whether the problem has the optional row-major residual members (core/ocp.hpp).
@@ -164,6 +170,12 @@ class Condensing {
     Mat<kNdx, kNu> Ft;  ///< F_k', the feedback gain of du_k = F_k dx_k + f_k
     Vec<kNu> f;         ///< feedforward
     Vec<kNdx> p;        ///< gradient of the cost-to-go at dx_k = 0
+    Mat<kNu, kNu> L;    ///< Rh = L L' (lower triangle; the diagonal holds 1 / L_jj)
+    // Responses of the Riccati step to the multipliers of the working set (riccatiWorkingSet()),
+    // one row per active bound or row (so that the roll-out is one GEMM for all of them):
+    // [dx_k' du_k'] and the feedforward that gives du_k.
+    Mat<kRiccatiRows, kNz> Zw;
+    Mat<kRiccatiRows, kNu> Fw;
   };
 
   Condensing()
@@ -178,7 +190,9 @@ class Condensing {
         row_length(kNg),
         lb(kNv),
         ub(kNv),
-        tt_{MatrixX::Zero(kNv, kNdx), MatrixX::Zero(kNv, kNdx)} {
+        tt_{MatrixX::Zero(kNv, kNdx), MatrixX::Zero(kNv, kNdx)},
+        du0_(VectorX::Zero(kNv)),
+        dx0_(kN + 1, Tangent::Zero()) {
     H.setZero();
     h0.setZero();
     A.setZero();
@@ -209,7 +223,11 @@ class Condensing {
       n.Ft.setZero();
       n.f.setZero();
       n.p.setZero();
+      n.L.setZero();
+      n.Zw.setZero();
+      n.Fw.setZero();
     }
+    in_ws_.fill(0);
   }
 
   /// Linearises every node at (xs, us) with parameters ps: RK4 sensitivities and gaps, the
@@ -489,6 +507,10 @@ class Condensing {
           L[r][j] = v * inv[j];
         }
       }
+      for (int j = 0; j < kNu; ++j) {  // kept for riccatiWorkingSet()'s sweeps
+        n.L(j, j) = inv[j];
+        for (int r = j + 1; r < kNu; ++r) n.L(r, j) = L[r][j];
+      }
       Mat<kNdx, kNu> Vt = n.K.template topRightCorner<kNdx, kNu>();
       Vec<kNu> y = g.template tail<kNu>();  // L^-1 rh
       for (int j = 0; j < kNu; ++j) {
@@ -526,7 +548,7 @@ class Condensing {
 
   /// The Riccati step from dx0 (after riccati()): du_k = F_k dx_k + f_k, dx_k+1 = A_k dx_k +
   /// B_k du_k + d_k. It is the condensed QP's solution when it satisfies every bound and row
-  /// (riccatiFeasible()).
+  /// (riccatiSolve()).
   void riccatiStep(const Tangent& dx0, VectorX& du, std::vector<Tangent>& dx) const noexcept {
     dx[0] = dx0;
     for (int k = 0; k < kN; ++k) {
@@ -541,34 +563,121 @@ class Condensing {
     }
   }
 
-  /// Whether the step (dx, du) satisfies every input bound (lbu <= du <= ubu, deltas from the
-  /// plan), stage row and terminal row of the linearisation, without tolerance (a step on a
-  /// bound goes to the QP). Node 0's rows without inputs (|Cu_0 row| <= kDropTol) are fixed by
-  /// dx0 and skipped, as condense() drops them; other rows out of the inputs' reach are checked
-  /// (the QP drops them: a violated one only costs the fallback). NaN is a violation.
-  bool riccatiFeasible(const VectorX& du, const std::vector<Tangent>& dx, const VectorX& lbu,
-                       const VectorX& ubu) const noexcept {
-    for (int j = 0; j < kNv; ++j)
-      if (!(du(j) >= lbu(j) && du(j) <= ubu(j))) return false;
-    for (int k = 0; k < kN; ++k) {
-      if constexpr (kNc > 0) {
-        const Node& n = nodes_[k];
-        Vec<kNc> v = n.c;
-        detail::gemvN(kNc, kNdx, n.Cx.data(), kNc, dx[k].data(), v.data());
-        detail::gemvN(kNc, kNu, n.Cu.data(), kNc, du.data() + k * kNu, v.data());
-        for (int i = 0; i < kNc; ++i) {
-          if (k == 0 && !(n.Cu.row(i).norm() > kDropTol)) continue;
-          if (!(v(i) >= n.lo(i) && v(i) <= n.hi(i))) return false;
+  /// After riccati(): prepares the Riccati step on a working set, the QP's (ws: one code per
+  /// bound, then per row of A: kWsLower, kWsUpper, kWsEquality, or 0 for an inactive one). With
+  /// those bounds and rows held as equalities, and nu their multipliers as a linear term C_W'nu
+  /// of the objective, the minimiser is the Riccati step z0 (riccatiStep()) plus D nu, D =
+  /// -H^-1 C_W'; C_W z = b_W then gives M nu = C_W z0 - b_W with M = C_W H^-1 C_W' = -C_W D
+  /// (m x m, positive definite when the entries are independent). Here: D in the sparse
+  /// variables (per node Zw: for each entry, a backward sweep of the recursion's vector part
+  /// from the entry's unit term and a roll-out from dx_0 = 0 without gaps, all entries at once),
+  /// M and its Cholesky factor. Returns false, for the condensed QP to take the step, with more
+  /// than kRiccatiRows entries, with a row of node 0 without inputs (condense() drops it), or
+  /// when a pivot of M's Cholesky is at most 1e-9 of its diagonal entry (entries nearly
+  /// dependent). An empty working set costs nothing.
+  template <class WS>
+  bool riccatiWorkingSet(const WS& ws) noexcept {
+    clearWs();
+    for (int c = 0; c < kNv + kNg; ++c) {
+      const int code = ws(c);
+      if (code == 0) continue;
+      if (m_ == kRiccatiRows) return clearWs();
+      const WsEntry e = entryOf(c, code);
+      if constexpr (kNc > 0)
+        if (e.kind == WsEntry::kStage && e.node == 0 &&
+            !(nodes_[0].Cu.row(e.row).norm() > kDropTol))
+          return clearWs();
+      ws_[m_++] = e;
+      in_ws_[c] = 1;
+    }
+    if (m_ == 0) return true;
+    sweep(0);
+    for (int i = 0; i < m_; ++i) schurColumn(i);
+    return factorSchur() || clearWs();
+  }
+
+  /// Entries of the working set the Riccati step holds (0 after riccatiWorkingSet() declined).
+  int riccatiRows() const noexcept { return m_; }
+
+  /// The Riccati step from dx0 on the working set of riccatiWorkingSet(), into du and dx, with
+  /// its multipliers in the QP's convention (H du + h = sum of y_i a_i over the active bounds and
+  /// rows, y >= 0 at a lower side, y <= 0 at an upper one; problem units, unscaled) in yb (kNv)
+  /// and yc (kNg), zero for the others. Returns true when the step satisfies the condensed QP's
+  /// KKT conditions: stationarity and complementarity by construction, every other bound and
+  /// row checked without tolerance (primal feasibility), every multiplier's sign checked
+  /// (dual feasibility). Otherwise it changes the working set, as a primal-dual active-set step
+  /// would: it drops the entry whose multiplier is the most wrong, or else adds the most
+  /// violated bound or row (violation over its row's norm), recomputes that entry's responses
+  /// (one sweep) and M's factor, and tries again, at most max_changes times (changes: how many
+  /// it made). false: the condensed QP takes the step (the working set held here may then be
+  /// another than the QP's; riccatiWorkingSet() reads the QP's again).
+  bool riccatiSolve(const Tangent& dx0, const VectorX& lbu, const VectorX& ubu, VectorX& du,
+                    std::vector<Tangent>& dx, VectorX& yb, VectorX& yc, int max_changes,
+                    int& changes) noexcept {
+    changes = 0;
+    riccatiStep(dx0, du, dx);
+    if (m_ > 0) {
+      du0_ = du;
+      dx0_ = dx;
+    }
+    for (;;) {
+      double nu[kRiccatiRows];
+      const int wrong = multipliers(lbu, ubu, nu);
+      if (wrong == -2) return false;  // not finite
+      if (wrong >= 0) {
+        if (changes == max_changes) return false;
+        ++changes;
+        dropEntry(wrong);
+        if (m_ == 0) {
+          du = du0_;
+          dx = dx0_;
+        }
+        if (!factorSchur()) return clearWs();
+        continue;
+      }
+      if (m_ > 0) {  // z = z0 + D nu
+        du = du0_;
+        dx = dx0_;
+        for (int k = 0; k <= kN; ++k) {
+          const Node& n = nodes_[k];
+          detail::gemvT(kNdx, m_, n.Zw.data(), kRiccatiRows, nu, dx[k].data());
+          if (k < kN)
+            detail::gemvT(kNu, m_, n.Zw.data() + kNdx * kRiccatiRows, kRiccatiRows, nu,
+                          du.data() + k * kNu);
         }
       }
+      WsEntry add;
+      const int viol = mostViolated(du, dx, lbu, ubu, add);
+      if (viol == 0) {
+        yb.setZero();
+        yc.setZero();
+        for (int j = 0; j < m_; ++j) {
+          if (ws_[j].index < kNv)
+            yb(ws_[j].index) = -nu[j];
+          else
+            yc(ws_[j].index - kNv) = -nu[j];
+        }
+        return true;
+      }
+      if (viol < 0 || changes == max_changes || m_ == kRiccatiRows) return false;
+      ++changes;
+      if (m_ == 0) {
+        du0_ = du;
+        dx0_ = dx;
+      }
+      ws_[m_++] = add;
+      in_ws_[add.index] = 1;
+      sweep(m_ - 1);
+      schurColumn(m_ - 1);
+      if (!factorSchur()) return clearWs();
     }
-    if constexpr (kNcN > 0) {
-      Vec<kNcN> v = cN_;
-      detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, dx[kN].data(), v.data());
-      for (int i = 0; i < kNcN; ++i)
-        if (!(v(i) >= loN_(i) && v(i) <= hiN_(i))) return false;
-    }
-    return true;
+  }
+
+  /// The working set the Riccati step holds, as the QP's codes (bounds, then rows of A).
+  template <class WS>
+  void riccatiWorkingSetCodes(WS& ws) const noexcept {
+    ws.setZero();
+    for (int j = 0; j < m_; ++j) ws(ws_[j].index) = ws_[j].code;
   }
 
   const Node& node(int k) const noexcept { return nodes_[k]; }
@@ -589,6 +698,258 @@ class Condensing {
   }
   template <class P>
   static bool declaredUnitRows(const P&, int*, int*, long) noexcept {
+    return false;
+  }
+
+  // One bound or row of riccatiWorkingSet()'s working set.
+  struct WsEntry {
+    enum Kind { kBound, kStage, kTerminal };
+    Kind kind = kBound;
+    int node = 0;   // its node (kN: terminal)
+    int row = 0;    // the input (bound) or the row of its node's rows
+    int index = 0;  // in the QP: j for bound j, kNv + g for row g of A
+    int code = 0;   // kWsLower, kWsUpper or kWsEquality
+  };
+
+  // a'(dx_k, du_k) for the entry's row a, dx_k and du_k read with strides sx, su (du_k: null at
+  // the terminal node).
+  double entryValue(const WsEntry& e, const double* dx_k, int sx, const double* du_k,
+                    int su) const noexcept {
+    if (e.kind == WsEntry::kBound) return du_k[e.row * su];
+    double v = 0.0;
+    if (e.kind == WsEntry::kStage) {
+      if constexpr (kNc > 0) {
+        const Node& n = nodes_[e.node];
+        for (int i = 0; i < kNdx; ++i) v += n.Cx(e.row, i) * dx_k[i * sx];
+        for (int i = 0; i < kNu; ++i) v += n.Cu(e.row, i) * du_k[i * su];
+      }
+    } else if constexpr (kNcN > 0) {
+      for (int i = 0; i < kNdx; ++i) v += CxN_(e.row, i) * dx_k[i * sx];
+    }
+    return v;
+  }
+
+  WsEntry entryOf(int c, int code) const noexcept {
+    WsEntry e;
+    e.index = c;
+    e.code = code;
+    if (c < kNv) {
+      e.kind = WsEntry::kBound;
+      e.node = c / kNu;
+      e.row = c % kNu;
+    } else if (c - kNv < kN * kNc) {
+      e.kind = WsEntry::kStage;
+      e.node = (c - kNv) / (kNc > 0 ? kNc : 1);
+      e.row = (c - kNv) % (kNc > 0 ? kNc : 1);
+    } else {
+      e.kind = WsEntry::kTerminal;
+      e.node = kN;
+      e.row = c - kNv - kN * kNc;
+    }
+    return e;
+  }
+
+  // The responses D of the working set's columns j0 .. m_ - 1 (riccatiWorkingSet()). Backward:
+  // s = each column's cost-to-go gradient at dx_k+1 (zero past its entry's node), y = [A B]'s +
+  // the entry's [cx; cu] at its node, Fw = -Rh^-1 y_u, s_k = y_x + F'y_u. Forward from dx_0 = 0,
+  // on the transposes (one row per entry): du_k' = dx_k'F_k' + Fw_k', dx_k+1' = [dx_k' du_k']
+  // [A B]', two GEMMs per node with [A B]' and F_k' as stored.
+  void sweep(int j0) noexcept {
+    const int cols = m_ - j0;
+    int last = 0;
+    for (int j = j0; j < m_; ++j) last = std::max(last, ws_[j].node);
+    Mat<kNdx, kRiccatiRows> s;
+    s.leftCols(cols).setZero();
+    if constexpr (kNcN > 0)
+      for (int j = j0; j < m_; ++j)
+        if (ws_[j].kind == WsEntry::kTerminal) s.col(j - j0) = CxN_.row(ws_[j].row).transpose();
+    for (int k = kN - 1; k > last; --k) nodes_[k].Fw.middleRows(j0, cols).setZero();
+    for (int k = std::min(last, kN - 1); k >= 0; --k) {
+      Node& n = nodes_[k];
+      Mat<kNz, kRiccatiRows> y;
+      if (k < last)
+        detail::gemmNN(kNz, cols, kNdx, n.AB.data(), kNz, s.data(), kNdx, y.data(), kNz, false);
+      else
+        y.leftCols(cols).setZero();
+      for (int j = j0; j < m_; ++j) {
+        const WsEntry& e = ws_[j];
+        if (e.node != k) continue;
+        if (e.kind == WsEntry::kBound) {
+          y(kNdx + e.row, j - j0) += 1.0;
+        } else if constexpr (kNc > 0) {
+          y.col(j - j0).template head<kNdx>() += n.Cx.row(e.row).transpose();
+          y.col(j - j0).template tail<kNu>() += n.Cu.row(e.row).transpose();
+        }
+      }
+      for (int j = 0; j < cols; ++j) {  // Fw = -(L L')^-1 y_u (L's diagonal stored inverted)
+        double w[kNu];
+        for (int a = 0; a < kNu; ++a) {
+          double v = y(kNdx + a, j);
+          for (int b = 0; b < a; ++b) v -= n.L(a, b) * w[b];
+          w[a] = v * n.L(a, a);
+        }
+        for (int a = kNu - 1; a >= 0; --a) {
+          double v = w[a];
+          for (int b = a + 1; b < kNu; ++b) v -= n.L(b, a) * w[b];
+          w[a] = v * n.L(a, a);
+          n.Fw(j0 + j, a) = -w[a];
+        }
+      }
+      s.leftCols(cols) = y.template topRows<kNdx>().leftCols(cols);
+      detail::gemmNN(kNdx, cols, kNu, n.Ft.data(), kNdx, y.data() + kNdx, kNz, s.data(), kNdx,
+                     true);
+    }
+    constexpr int R = kRiccatiRows;
+    nodes_[0].Zw.block(j0, 0, cols, kNdx).setZero();
+    for (int k = 0; k < kN; ++k) {
+      Node& n = nodes_[k];
+      double* z = n.Zw.data() + j0;
+      n.Zw.block(j0, kNdx, cols, kNu) = n.Fw.middleRows(j0, cols);
+      detail::gemmNN(cols, kNu, kNdx, z, R, n.Ft.data(), kNdx, z + kNdx * R, R, true);
+      detail::gemmNN(cols, kNdx, kNz, z, R, n.AB.data(), kNz, nodes_[k + 1].Zw.data() + j0, R,
+                     false);
+    }
+  }
+
+  // Column c of M = -C_W D (and its row, M symmetric): a_i'D_c at entry i's node.
+  void schurColumn(int c) noexcept {
+    for (int i = 0; i < m_; ++i) {
+      const Node& n = nodes_[ws_[i].node];
+      const double* z = n.Zw.data() + c;
+      M_(i, c) = M_(c, i) =
+          -entryValue(ws_[i], z, kRiccatiRows, z + kNdx * kRiccatiRows, kRiccatiRows);
+    }
+  }
+
+  // M = Lm Lm'; false when a pivot is at most 1e-9 of its diagonal entry (or not finite).
+  bool factorSchur() noexcept {
+    for (int j = 0; j < m_; ++j) {
+      double d = M_(j, j);
+      for (int i = 0; i < j; ++i) d -= Lm_(j, i) * Lm_(j, i);
+      if (!(d > 1e-9 * M_(j, j))) return false;
+      Lm_(j, j) = std::sqrt(d);
+      for (int r = j + 1; r < m_; ++r) {
+        double v = M_(r, j);
+        for (int i = 0; i < j; ++i) v -= Lm_(r, i) * Lm_(j, i);
+        Lm_(r, j) = v / Lm_(j, j);
+      }
+    }
+    return true;
+  }
+
+  // Entry j leaves the working set (the last one takes its place).
+  void dropEntry(int j) noexcept {
+    in_ws_[ws_[j].index] = 0;
+    const int last = m_ - 1;
+    if (j != last) {
+      ws_[j] = ws_[last];
+      for (Node& n : nodes_) {
+        n.Zw.row(j) = n.Zw.row(last);
+      }
+      M_.row(j).head(m_) = M_.row(last).head(m_);
+      M_.col(j).head(m_) = M_.col(last).head(m_);
+      M_(j, j) = M_(last, last);
+    }
+    --m_;
+  }
+
+  // The working set's multipliers nu (M nu = C_W z0 - b_W at the step z0 = (du0_, dx0_), y =
+  // -nu). Returns -1 when every y has its sign, else the entry whose y is the most wrong, -2
+  // when one is not finite.
+  int multipliers(const VectorX& lbu, const VectorX& ubu, double* nu) const noexcept {
+    for (int j = 0; j < m_; ++j) {
+      const WsEntry& e = ws_[j];
+      const double* du_k = e.node < kN ? du0_.data() + e.node * kNu : nullptr;
+      double v = entryValue(e, dx0_[e.node].data(), 1, du_k, 1), target = 0.0;
+      if (e.kind == WsEntry::kBound) {
+        target = e.code == kWsUpper ? ubu(e.index) : lbu(e.index);
+      } else if (e.kind == WsEntry::kStage) {
+        if constexpr (kNc > 0) {
+          const Node& n = nodes_[e.node];
+          v += n.c(e.row);
+          target = e.code == kWsUpper ? n.hi(e.row) : n.lo(e.row);
+        }
+      } else if constexpr (kNcN > 0) {
+        v += cN_(e.row);
+        target = e.code == kWsUpper ? hiN_(e.row) : loN_(e.row);
+      }
+      nu[j] = v - target;
+    }
+    for (int j = 0; j < m_; ++j) {
+      for (int i = 0; i < j; ++i) nu[j] -= Lm_(j, i) * nu[i];
+      nu[j] /= Lm_(j, j);
+    }
+    for (int j = m_ - 1; j >= 0; --j) {
+      for (int i = j + 1; i < m_; ++i) nu[j] -= Lm_(i, j) * nu[i];
+      nu[j] /= Lm_(j, j);
+    }
+    int wrong = -1;
+    double worst = 0.0;
+    for (int j = 0; j < m_; ++j) {
+      if (!std::isfinite(nu[j])) return -2;
+      const double y = -nu[j];
+      const int code = ws_[j].code;
+      const double bad = code == kWsLower ? -y : code == kWsUpper ? y : 0.0;
+      if (bad > worst) {
+        worst = bad;
+        wrong = j;
+      }
+    }
+    return wrong;
+  }
+
+  // The bound or row that (dx, du) violates the most (violation over the row's norm), not
+  // counting the working set's (equalities by construction), without tolerance. Node 0's rows
+  // without inputs (|Cu_0 row| <= kDropTol) are fixed by dx0 and skipped, as condense() drops
+  // them; other rows out of the inputs' reach are checked (the QP drops them: a violated one only
+  // costs the fallback). Returns 0 when none is violated, 1 with the entry in e, -1 for NaN.
+  int mostViolated(const VectorX& du, const std::vector<Tangent>& dx, const VectorX& lbu,
+                   const VectorX& ubu, WsEntry& e) const noexcept {
+    double worst = 0.0;
+    int found = 0;
+    const auto consider = [&](int index, double v, double lo, double hi, double norm) {
+      if (v >= lo && v <= hi) return;
+      if (!(v == v)) {
+        found = -1;
+        return;
+      }
+      if (in_ws_[index]) return;
+      const double bad = (v > hi ? v - hi : lo - v) / norm;
+      if (found >= 0 && bad > worst) {
+        worst = bad;
+        found = 1;
+        e = entryOf(index, lo == hi ? kWsEquality : v > hi ? kWsUpper : kWsLower);
+      }
+    };
+    for (int j = 0; j < kNv; ++j) consider(j, du(j), lbu(j), ubu(j), 1.0);
+    if constexpr (kNc > 0) {
+      for (int k = 0; k < kN; ++k) {
+        const Node& n = nodes_[k];
+        Vec<kNc> v = n.c;
+        detail::gemvN(kNc, kNdx, n.Cx.data(), kNc, dx[k].data(), v.data());
+        detail::gemvN(kNc, kNu, n.Cu.data(), kNc, du.data() + k * kNu, v.data());
+        for (int i = 0; i < kNc; ++i) {
+          if (v(i) >= n.lo(i) && v(i) <= n.hi(i)) continue;
+          const double cu = n.Cu.row(i).norm();
+          if (k == 0 && !(cu > kDropTol)) continue;
+          consider(kNv + k * kNc + i, v(i), n.lo(i), n.hi(i),
+                   std::sqrt(n.Cx.row(i).squaredNorm() + cu * cu));
+        }
+      }
+    }
+    if constexpr (kNcN > 0) {
+      Vec<kNcN> v = cN_;
+      detail::gemvN(kNcN, kNdx, CxN_.data(), kNcN, dx[kN].data(), v.data());
+      for (int i = 0; i < kNcN; ++i)
+        if (!(v(i) >= loN_(i) && v(i) <= hiN_(i)))
+          consider(kNv + kN * kNc + i, v(i), loN_(i), hiN_(i), CxN_.row(i).norm());
+    }
+    return found;
+  }
+
+  bool clearWs() noexcept {
+    for (int j = 0; j < m_; ++j) in_ws_[ws_[j].index] = 0;
+    m_ = 0;
     return false;
   }
 
@@ -719,6 +1080,14 @@ class Condensing {
   Mat<kNcN, kNdx> CxN_ = Mat<kNcN, kNdx>::Zero();
   Vec<kNcN> cN_ = Vec<kNcN>::Zero(), loN_ = Vec<kNcN>::Zero(), hiN_ = Vec<kNcN>::Zero();
   int dropped_ = 0;
+  // riccatiWorkingSet(): its entries, M's Cholesky factor (lower) and which QP entries it holds.
+  WsEntry ws_[kRiccatiRows];
+  int m_ = 0;
+  Mat<kRiccatiRows, kRiccatiRows> M_ = Mat<kRiccatiRows, kRiccatiRows>::Zero();
+  Mat<kRiccatiRows, kRiccatiRows> Lm_ = Mat<kRiccatiRows, kRiccatiRows>::Zero();
+  VectorX du0_;  // riccatiSolve(): the Riccati step without the working set
+  std::vector<Tangent> dx0_;
+  std::array<unsigned char, kNv + kNg> in_ws_;
 };
 
 }  // namespace pnmpc

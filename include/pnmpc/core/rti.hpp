@@ -10,16 +10,23 @@
 //                stored working set; cold: empty working set), softened QP if the hard one is
 //                infeasible, expansion, full step.
 //
-// Riccati shortcut (RtiSettings::riccati_shortcut, on by default): when the last step had no
-// bound or row active, prepare() runs a Riccati recursion on the linearised nodes instead of
-// the condensing (Condensing::riccati(): the backward products only, no forward sweep, no
-// condensed H, A or QP factorisation) and feedback() rolls it out from dx0 (du_k = F_k dx_k +
-// f_k). That step minimises the same QP without its inequalities; when it satisfies every
-// bound and row it is the QP's solution with an empty active set (CoreRiccati tests in
-// tests/core/test_core.cpp), and it is kept. When it violates one, feedback() condenses and
-// solves the QP from its stored working set (info().riccati_fallback): that step costs the
-// recursion on top of the usual one. When H would not be positive definite the recursion
-// declines and prepare() condenses as usual (the QP regularises such H).
+// Riccati shortcut (RtiSettings::riccati_shortcut, on by default): when the last step solved the
+// hard QP (or was itself a Riccati step) with at most RtiSettings::riccati_max_rows bounds and
+// rows in its working set, prepare() runs a Riccati recursion on the linearised nodes instead of
+// the condensing (Condensing::riccati(): the backward products only, no forward sweep, no condensed
+// H, A or QP factorisation), with the responses of its step to the multipliers of that working
+// set (Condensing::riccatiWorkingSet(): one backward and one forward sweep per entry, all
+// entries at once, and their m x m Schur complement). feedback() rolls the recursion out from
+// dx0 (du_k = F_k dx_k + f_k), moves the step onto the working set, and keeps it when it
+// satisfies the QP's KKT conditions: every other bound and row holds and every multiplier has
+// its sign. It may change the working set first, up to riccati_max_changes times (drop
+// the most wrong multiplier, or add the most violated row). The step kept is the condensed QP's
+// solution (CoreRiccati tests in tests/core/test_core.cpp); the QP takes its working set for
+// its next warm start. When the check still fails, feedback() condenses and solves the QP from
+// its stored working set (info().riccati_fallback): that step costs the recursion on top of the
+// usual one. When H would not be positive definite the recursion declines and prepare()
+// condenses as usual (the QP regularises such H), and so it does for a working set whose rows
+// are nearly dependent.
 //
 // Bad input: a non-finite x0, or an x0 off the manifold by more than manifold_tolerance, is
 // rejected (InvalidMeasurement); a smaller deviation (float drift of a quaternion) is projected
@@ -32,6 +39,8 @@
 #pragma once
 
 #include <chrono>
+#include <stdexcept>
+#include <string>
 
 #include "pnmpc/core/shooting.hpp"
 
@@ -58,11 +67,21 @@ enum class QpStart {
 struct RtiSettings : SolverSettings {
   ShiftStrategy shift = ShiftStrategy::ResimulateLast;
   QpStart qp_start = QpStart::Factored;
-  /// After a step with no bound or row active, prepare() runs the Riccati recursion instead of
-  /// the condensing, and feedback() keeps the Riccati step when it satisfies every bound and row
-  /// (it is then the QP's solution); otherwise feedback() condenses and solves the QP from the
-  /// stored working set. Off with always_soften (every step then solves the softened QP).
+  /// After a step of the hard QP (or a Riccati step) whose working set has at most
+  /// riccati_max_rows entries, prepare() runs the Riccati recursion with that working
+  /// set instead of the condensing, and feedback() keeps the Riccati step when it satisfies the
+  /// QP's KKT conditions (it is then the QP's solution), after at most riccati_max_changes
+  /// working-set changes; otherwise feedback() condenses and solves
+  /// the QP from the stored working set. Off with always_soften (every step then solves the
+  /// softened QP).
   bool riccati_shortcut = true;
+  /// Most working-set entries (bounds and rows) a Riccati step holds, in [0,
+  /// Condensing::kRiccatiRows]: 0 keeps it to steps with nothing active (session 23's shortcut).
+  /// Its cost grows with the entries (one sweep of the horizon each), the condensed QP's much
+  /// less: above some size the QP is the faster path.
+  int riccati_max_rows = 32;
+  /// Working-set changes a Riccati step may make before the condensed QP takes the step, >= 0.
+  int riccati_max_changes = 4;
 };
 
 template <class Problem>
@@ -80,20 +99,30 @@ class RtiSolver {
       : core_(problem, settings),
         shift_(settings.shift),
         start_(settings.qp_start),
-        shortcut_(settings.riccati_shortcut && !settings.always_soften) {}
+        shortcut_(settings.riccati_shortcut && !settings.always_soften),
+        riccati_max_rows_(settings.riccati_max_rows),
+        riccati_max_changes_(settings.riccati_max_changes) {
+    if (riccati_max_rows_ < 0 || riccati_max_rows_ > Core::Cond::kRiccatiRows)
+      throw std::invalid_argument("riccati_max_rows: must be in [0, " +
+                                  std::to_string(Core::Cond::kRiccatiRows) + "], got " +
+                                  std::to_string(riccati_max_rows_));
+    if (riccati_max_changes_ < 0)
+      throw std::invalid_argument("riccati_max_changes: must be >= 0, got " +
+                                  std::to_string(riccati_max_changes_));
+  }
 
   /// Constant-input rollout from x0 as the first plan.
   void initialize(const State& x0, const Input& u) {
     core_.initialize(x0, u);
     shift_pending_ = false;
     prepared_ = false;
-    unconstrained_ = false;
+    riccati_candidate_ = false;
   }
   void setTrajectory(const std::vector<State>& xs, const std::vector<Input>& us) {
     core_.setTrajectory(xs, us);
     shift_pending_ = false;
     prepared_ = false;
-    unconstrained_ = false;
+    riccati_candidate_ = false;
   }
   /// Parameters of node k for the horizon that starts at the next measurement.
   void setParameter(int k, const Param& p) { core_.setParameter(k, p); }
@@ -110,6 +139,7 @@ class RtiSolver {
     hot_ready_ = false;
     riccati_ready_ = false;
     info_.prepare_riccati = false;
+    info_.riccati_rows = 0;
     Status st = Status::Solved;
     if (!core_.parametersFinite()) {
       st = Status::InvalidParameters;
@@ -120,12 +150,13 @@ class RtiSolver {
       double cost = 0.0;
       if (!core_.linearize(cost)) {
         st = Status::LinearizationFailed;
-      } else if (shortcut_ && unconstrained_ && core_.prepareRiccati()) {
+      } else if (shortcut_ && riccati_candidate_ && core_.prepareRiccati(riccati_max_rows_)) {
         info_.objective = cost;
         info_.max_gap = maxGap();
         prepared_ = true;
         riccati_ready_ = true;
         info_.prepare_riccati = true;
+        info_.riccati_rows = core_.riccatiRows();
       } else if (!core_.condense()) {
         st = Status::LinearizationFailed;
       } else {
@@ -170,7 +201,9 @@ class RtiSolver {
       Tangent dx0;
       core_.model().difference(x0n, core_.states()[0], dx0);
       detail::QpOutcome out;
-      info_.riccati_step = riccati_ready_ && core_.solveRiccati(dx0);
+      int changes = 0;
+      info_.riccati_step = riccati_ready_ && core_.solveRiccati(dx0, riccati_max_changes_, changes);
+      info_.riccati_changes = changes;
       info_.riccati_fallback = riccati_ready_ && !info_.riccati_step;
       if (info_.riccati_step) {
         out.status = qp::QpStatus::Optimal;
@@ -179,8 +212,8 @@ class RtiSolver {
         st = Status::LinearizationFailed;
       } else {
         // After a Riccati preparation hot_ready_ is false: the QP has no factors for this
-        // linearisation and starts from its stored working set (empty: the last step had none
-        // active), as Warm does.
+        // linearisation and starts from its stored working set (the one the Riccati step held),
+        // as Warm does.
         if (info_.riccati_fallback) info_.dropped_rows = core_.condensing().droppedRows();
         const typename Core::Start start = start_ == QpStart::Cold   ? Core::Start::Cold
                                            : start_ == QpStart::Warm ? Core::Start::Warm
@@ -198,8 +231,9 @@ class RtiSolver {
         core_.applyStep(1.0);
         core_.mutableStates()[0] = x0n;
       }
-      unconstrained_ = planUpdated(st) && st == Status::Solved &&
-                       (info_.riccati_step || core_.hardWorkingSetEmpty());
+      // A step of the hard QP or a Riccati step (not a softened one): its working set is the
+      // hard QP's, which the next preparation's Riccati step holds if it is small enough.
+      riccati_candidate_ = st == Status::Solved;
     }
     u0 = planUpdated(st) ? core_.inputs()[0] : safeInput();
     // Time advances by one sample whether or not this step succeeded.
@@ -265,10 +299,12 @@ class RtiSolver {
   QpStart start_;
   RtiInfo info_;
   bool shortcut_;
+  int riccati_max_rows_;
+  int riccati_max_changes_;
   bool prepared_ = false;
   bool hot_ready_ = false;
-  bool riccati_ready_ = false;  ///< prepare() ran the Riccati recursion, not the condensing
-  bool unconstrained_ = false;  ///< the last step had no bound or row active
+  bool riccati_ready_ = false;      ///< prepare() ran the Riccati recursion, not the condensing
+  bool riccati_candidate_ = false;  ///< the last step solved the hard QP (or was a Riccati step)
   bool shift_pending_ = false;
 };
 

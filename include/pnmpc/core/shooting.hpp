@@ -90,6 +90,9 @@ class Shooting {
   // QP's big loops gain nothing from fixed sizes at these dimensions.
   using HardQp = qp::ActiveSetQp<Eigen::Dynamic, Eigen::Dynamic>;
   using SoftQp = HardQp;
+  static_assert(HardQp::kLower == Cond::kWsLower && HardQp::kUpper == Cond::kWsUpper &&
+                    HardQp::kEquality == Cond::kWsEquality,
+                "the Riccati step reads the QP's working-set codes");
 
   Shooting(const Problem& problem, const SolverSettings& s)
       : problem_(&problem),
@@ -113,6 +116,7 @@ class Shooting {
         yb_(VectorX::Zero(kNv)),
         yc_(VectorX::Zero(kNg)),
         yc_scaled_(VectorX::Zero(kNg)),
+        ws_codes_(Eigen::VectorXi::Zero(kNv + kNg)),
         Hs_(Eigen::MatrixXd::Zero(kNvSoft, kNvSoft)),
         As_(Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>::Zero(kNg,
                                                                                          kNvSoft)),
@@ -195,21 +199,38 @@ class Shooting {
   /// Condensing of the linearisation (matrix phase and the dx0-independent vectors).
   bool condense() noexcept { return cond_.condense(); }
 
-  /// Riccati recursion instead of the condensing (Condensing::riccati()); false when the
-  /// condensed H would not be positive definite or something is not finite.
-  bool prepareRiccati() noexcept { return cond_.riccati(); }
+  /// Riccati recursion instead of the condensing (Condensing::riccati()), with the responses to
+  /// the hard QP's last working set (Condensing::riccatiWorkingSet()); false when that set has
+  /// more than max_rows entries (checked first: nothing is computed then), when
+  /// the condensed H would not be positive definite, when the working set's rows are nearly
+  /// dependent, or when something is not finite.
+  bool prepareRiccati(int max_rows) noexcept {
+    const auto& ws = qp_.workingSet();
+    if ((ws.array() != 0).count() > std::min(max_rows, Cond::kRiccatiRows)) return false;
+    return cond_.riccati() && cond_.riccatiWorkingSet(ws);
+  }
 
-  /// The Riccati step for dx0 into du_ and dx_, kept (multipliers zero) when it satisfies every
-  /// bound and row: it is then the condensed QP's solution, with an empty active set. False
-  /// when it violates one (du_, dx_ are then the QP's to overwrite).
-  bool solveRiccati(const Tangent& dx0) noexcept {
-    cond_.riccatiStep(dx0, du_, dx_);
-    if (!cond_.riccatiFeasible(du_, dx_, lbu_, ubu_)) return false;
-    yb_.setZero();
-    yc_.setZero();
-    yc_scaled_.setZero();
+  /// The Riccati step for dx0 on that working set into du_, dx_, yb_ and yc_, kept when it
+  /// satisfies the condensed QP's KKT conditions (Condensing::riccatiSolve(), which may change
+  /// the working set up to max_changes times; changes: how many it made). The QP then takes
+  /// the working set the step ended with, for its next warm start and the next preparation.
+  /// False otherwise (du_, dx_ and the multipliers are then the QP's to overwrite).
+  /// rowDualsScaled() has no row scaling to apply here (nothing is condensed): after a Riccati
+  /// step it is NaN at the active rows and zero elsewhere.
+  bool solveRiccati(const Tangent& dx0, int max_changes, int& changes) noexcept {
+    if (!cond_.riccatiSolve(dx0, lbu_, ubu_, du_, dx_, yb_, yc_, max_changes, changes))
+      return false;
+    if (changes > 0) {
+      cond_.riccatiWorkingSetCodes(ws_codes_);
+      qp_.setWorkingSet(ws_codes_);
+    }
+    for (int g = 0; g < kNg; ++g)
+      yc_scaled_(g) = yc_(g) != 0.0 ? std::numeric_limits<double>::quiet_NaN() : 0.0;
     return true;
   }
+
+  /// Entries of the working set the last Riccati preparation held (0: none).
+  int riccatiRows() const noexcept { return cond_.riccatiRows(); }
 
   /// The hard QP's working set is empty (after its last solve): no bound or row was active.
   bool hardWorkingSetEmpty() const noexcept { return (qp_.workingSet().array() == 0).all(); }
@@ -458,6 +479,7 @@ class Shooting {
   HardQp qp_;
   SoftQp soft_qp_;
   VectorX h_, lbu_, ubu_, lbA_, ubA_, du_, yb_, yc_, yc_scaled_;
+  Eigen::VectorXi ws_codes_;  ///< a Riccati step's working set, for the QP
   Eigen::MatrixXd Hs_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> As_;
   VectorX hs_, lbs_, ubs_;

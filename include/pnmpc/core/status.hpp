@@ -96,8 +96,10 @@ struct RtiInfo {
   double prepare_qp_time_us = 0.0;  ///< part of prepare_time_us in the QP (Hot, Factored)
   int dropped_rows = 0;             ///< rows with no input dependence (last condensing)
   bool prepare_riccati = false;     ///< prepare() ran the Riccati recursion (riccati_shortcut)
-  bool riccati_step = false;        ///< the step is the Riccati step: nothing active, no QP
-  bool riccati_fallback = false;    ///< it violated a bound or row: feedback() condensed
+  int riccati_rows = 0;             ///< bounds and rows the Riccati preparation held active
+  int riccati_changes = 0;          ///< working-set changes of the Riccati step (feedback)
+  bool riccati_step = false;        ///< the step is the Riccati step (its KKT checked), no QP
+  bool riccati_fallback = false;    ///< it failed its check: feedback() condensed
   bool softened = false;            ///< the softened QP was solved and its step used
   double slack_total = 0.0;  ///< sum of linearised row violations (problem units) if softened
   double slack_max = 0.0;    ///< largest linearised row violation
