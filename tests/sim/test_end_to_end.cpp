@@ -88,8 +88,8 @@ TEST(EndToEnd, NmpcShortScenarioKeepsBothFeaturesAndTheBounds) {
   EXPECT_GT(sum.solve_time_us.p50, 0.0);
 }
 
-// The scenario's controller.qp_start and riccati_shortcut reach the controller's RtiSettings.
-TEST(EndToEnd, TheScenarioChoosesTheQpStart) {
+// The scenario's controller.qp_start and riccati_* keys reach the controller's RtiSettings.
+TEST(EndToEnd, TheScenarioChoosesTheQpStartAndTheRiccatiSettings) {
   using C = PerceptiveController<4, 2, 20>;
   const std::pair<const char*, QpStart> starts[] = {{"factored", QpStart::Factored},
                                                     {"hot", QpStart::Hot},
@@ -111,6 +111,16 @@ TEST(EndToEnd, TheScenarioChoosesTheQpStart) {
   EXPECT_FALSE(controllerConfig<C>(parseScenario(yaml, "riccati.yaml")).rti.riccati_shortcut);
   EXPECT_TRUE(controllerConfig<C>(parseScenario(test::baseScenarioYaml("nmpc", 1.0), "e2e.yaml"))
                   .rti.riccati_shortcut);
+  // And controller.riccati_max_rows, riccati_max_changes theirs.
+  std::string held = test::baseScenarioYaml("nmpc", 1.0);
+  held.replace(held.find(at), at.size(), at + "\n  riccati_max_rows: 5\n  riccati_max_changes: 1");
+  const C::Config cfg = controllerConfig<C>(parseScenario(held, "held.yaml"));
+  EXPECT_EQ(cfg.rti.riccati_max_rows, 5);
+  EXPECT_EQ(cfg.rti.riccati_max_changes, 1);
+  const C::Config def =
+      controllerConfig<C>(parseScenario(test::baseScenarioYaml("nmpc", 1.0), "e2e.yaml"));
+  EXPECT_EQ(def.rti.riccati_max_rows, RtiSettings{}.riccati_max_rows);
+  EXPECT_EQ(def.rti.riccati_max_changes, RtiSettings{}.riccati_max_changes);
 }
 
 TEST(EndToEnd, UnsupportedConfigurationNamesWhatIsSupported) {

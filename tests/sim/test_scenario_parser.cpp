@@ -166,7 +166,7 @@ TEST(ScenarioParser, EveryMalformedFileNamesItsFieldAndLine) {
   }
 }
 
-TEST(ScenarioParser, ReadsEveryQpStart) {
+TEST(ScenarioParser, ReadsEveryQpStartAndTheRiccatiSettings) {
   for (const char* name : {"factored", "hot", "warm", "cold"}) {
     const Scenario s = parseScenario(replaced(test::baseScenarioYaml(), "  horizon: 20",
                                               std::string("  horizon: 20\n  qp_start: ") + name),
@@ -177,6 +177,27 @@ TEST(ScenarioParser, ReadsEveryQpStart) {
                                               "  horizon: 20\n  riccati_shortcut: false"),
                                      "riccati.yaml");
   EXPECT_FALSE(off.controller.riccati_shortcut);
+  const Scenario held =
+      parseScenario(replaced(test::baseScenarioYaml(), "  horizon: 20",
+                             "  horizon: 20\n  riccati_max_rows: 0\n  riccati_max_changes: 9"),
+                    "held.yaml");
+  EXPECT_EQ(held.controller.riccati_max_rows, 0);
+  EXPECT_EQ(held.controller.riccati_max_changes, 9);
+  const Scenario defaults = parseScenario(test::baseScenarioYaml(), "defaults.yaml");
+  EXPECT_EQ(defaults.controller.riccati_max_rows, 32);
+  EXPECT_EQ(defaults.controller.riccati_max_changes, 4);
+  for (const char* bad :
+       {"  riccati_max_rows: 33", "  riccati_max_rows: -1", "  riccati_max_changes: -2"}) {
+    try {
+      parseScenario(
+          replaced(test::baseScenarioYaml(), "  horizon: 20", std::string("  horizon: 20\n") + bad),
+          "bad.yaml");
+      ADD_FAILURE() << "accepted" << bad;
+    } catch (const ScenarioError& e) {
+      const std::string key = std::string(bad).substr(2, std::string(bad).find(':') - 2);
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
 }
 
 // Found by tests/fuzz/fuzz_scenario: an empty (or null) document gave a ScenarioError with an empty

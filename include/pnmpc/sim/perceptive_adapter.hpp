@@ -39,6 +39,8 @@ typename Controller::Config controllerConfig(const Scenario& s) {
                    : start == "cold" ? QpStart::Cold
                                      : QpStart::Factored;
   c.rti.riccati_shortcut = s.controller.riccati_shortcut;
+  c.rti.riccati_max_rows = s.controller.riccati_max_rows;
+  c.rti.riccati_max_changes = s.controller.riccati_max_changes;
   return c;
 }
 

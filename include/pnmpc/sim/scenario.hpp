@@ -85,8 +85,12 @@ struct ControllerSettings {
   /// RtiSettings::qp_start (core/rti.hpp) by name: "factored" (the default), "hot", "warm" or
   /// "cold"; the parser accepts only these.
   std::string qp_start = "factored";
-  /// RtiSettings::riccati_shortcut: the Riccati step when nothing was active (core/rti.hpp).
+  /// RtiSettings::riccati_shortcut: the Riccati step after a step of the hard QP (core/rti.hpp).
   bool riccati_shortcut = true;
+  /// RtiSettings::riccati_max_rows: the most working-set entries a Riccati step holds (0-32).
+  int riccati_max_rows = 32;
+  /// RtiSettings::riccati_max_changes: working-set changes a Riccati step may make (>= 0).
+  int riccati_max_changes = 4;
   GtmrWeights weights;
 };
 

@@ -281,6 +281,9 @@ inline ControllerSettings readController(const Field& f) {
   c.qp_time_budget_us = m.number("qp_time_budget_us", 0.0, 1e7, 0.0, false);
   if (m.has("qp_start")) c.qp_start = m["qp_start"].choice({"factored", "hot", "warm", "cold"});
   c.riccati_shortcut = m.boolean("riccati_shortcut", true);
+  // 32: Condensing::kRiccatiRows, the most any problem type holds.
+  c.riccati_max_rows = m.integer("riccati_max_rows", 0, 32, 32);
+  c.riccati_max_changes = m.integer("riccati_max_changes", 0, 1000, 4);
   c.weights = readWeights(m["weights"]);
   m.finish({"type", "state_dependent_rates", "qp_start", "riccati_shortcut", "weights"});
   return c;
