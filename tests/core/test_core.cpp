@@ -844,14 +844,15 @@ TEST(CoreRti, FactoredStartGivesTheHotStartsCommandsWithOneSolvePerStep) {
 // The Riccati shortcut (RtiSettings::riccati_shortcut): after a step of the hard QP (or a
 // Riccati step), prepare() runs the Riccati recursion with the responses to that step's working
 // set, and feedback() keeps its step when it satisfies the QP's KKT conditions, after at most
-// RtiSettings::riccati_max_changes working-set changes. To a near reference (nothing active after
-// the first steps), then on the detour (input bounds and obstacle rows active, up to 20 of them),
-// the closed loop gives the commands of the solver that condenses every step, through Riccati
-// steps (with nothing active, with a working set held, with changes made) and fallbacks alike;
-// so does a solver that holds at most 8 entries (riccati_max_rows) and condenses past them. Each
-// Riccati step checked solves the sparse KKT system of the linearisation with the working set it
-// ended with, multipliers included and of the right signs (its certificate), shooting gaps included
-// (DuplicateLast leaves them).
+// RtiSettings::riccati_max_changes working-set changes (after a QP step with more changes than
+// that, prepare() condenses: the next step likely changes as many). To a near reference (nothing
+// active after the first steps), then on the detour (input bounds and obstacle rows active, up to
+// 20 of them), the closed loop gives the commands of the solver that condenses every step, through
+// Riccati steps (with nothing active, with a working set held, with changes made) and fallbacks
+// alike; so does a solver that holds at most 8 entries (riccati_max_rows) and condenses past them.
+// Each Riccati step checked solves the sparse KKT system of the linearisation with the working set
+// it ended with, multipliers included and of the right signs (its certificate), shooting gaps
+// included (DuplicateLast leaves them).
 TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
   const Problem prob;
   RtiSettings s_ric, s_cond;
@@ -870,7 +871,8 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
   small.initialize(x, Input::Zero());
   const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
   int riccati = 0, held = 0, changed = 0, fallback = 0, active = 0, declined = 0, largest = 0;
-  int checked_free = 0, checked_held = 0, last_ws = 0, last_ws_small = 0;
+  int checked_free = 0, checked_held = 0, last_ws = 0, last_ws_small = 0, unsettled = 0;
+  bool last_unsettled = false;
   double worst_u = 0.0, worst_kkt = 0.0, worst_y = 0.0, gap = 0.0;
   for (int i = 0; i < 120; ++i) {
     if (i == 60) {
@@ -889,6 +891,10 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
     }
     if (ric.info().prepare_riccati) {
       EXPECT_EQ(ric.info().riccati_rows, last_ws) << i;
+    }
+    if (last_unsettled) {
+      EXPECT_FALSE(ric.info().prepare_riccati) << i << ": after a QP with many changes, condense";
+      ++unsettled;
     }
     const std::vector<State> xs = ric.states();
     const std::vector<Input> us = ric.inputs();
@@ -928,6 +934,7 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
       }
     }
     last_ws = ws;
+    last_unsettled = !info.riccati_step && info.qp_iterations > s_ric.riccati_max_changes;
     State xn;
     plant.integrate(x, u_cond, xn);  // both follow the same plant state
     x = xn;
@@ -937,6 +944,7 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
   EXPECT_GT(changed, 2) << "and change them";
   EXPECT_GT(fallback, 0) << "the loop should fail the check at least once";
   EXPECT_GT(declined, 0) << "and grow a working set over the small cap";
+  EXPECT_GT(unsettled, 0) << "and have QP steps with more changes than a Riccati step may make";
   EXPECT_GT(largest, kSmall) << "which the default cap holds";
   EXPECT_GT(active, 5) << "and have steps with rows or bounds active";
   EXPECT_EQ(checked_free, 10);

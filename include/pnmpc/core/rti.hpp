@@ -10,23 +10,23 @@
 //                stored working set; cold: empty working set), softened QP if the hard one is
 //                infeasible, expansion, full step.
 //
-// Riccati shortcut (RtiSettings::riccati_shortcut, on by default): when the last step solved the
-// hard QP (or was itself a Riccati step) with at most RtiSettings::riccati_max_rows bounds and
-// rows in its working set, prepare() runs a Riccati recursion on the linearised nodes instead of
-// the condensing (Condensing::riccati(): the backward products only, no forward sweep, no condensed
-// H, A or QP factorisation), with the responses of its step to the multipliers of that working
-// set (Condensing::riccatiWorkingSet(): one backward and one forward sweep per entry, all
-// entries at once, and their m x m Schur complement). feedback() rolls the recursion out from
-// dx0 (du_k = F_k dx_k + f_k), moves the step onto the working set, and keeps it when it
-// satisfies the QP's KKT conditions: every other bound and row holds and every multiplier has
-// its sign. It may change the working set first, up to riccati_max_changes times (drop
-// the most wrong multiplier, or add the most violated row). The step kept is the condensed QP's
-// solution (CoreRiccati tests in tests/core/test_core.cpp); the QP takes its working set for
-// its next warm start. When the check still fails, feedback() condenses and solves the QP from
-// its stored working set (info().riccati_fallback): that step costs the recursion on top of the
-// usual one. When H would not be positive definite the recursion declines and prepare()
-// condenses as usual (the QP regularises such H), and so it does for a working set whose rows
-// are nearly dependent.
+// Riccati shortcut (RtiSettings::riccati_shortcut, on by default): when the last step was a
+// Riccati step, or solved the hard QP with at most riccati_max_changes working-set changes, and
+// its working set has at most riccati_max_rows bounds and rows, prepare() runs a Riccati
+// recursion on the linearised nodes instead of the condensing (Condensing::riccati(): the
+// backward products only, no forward sweep, no condensed H, A or QP factorisation), with the
+// responses of its step to the multipliers of that working set (Condensing::riccatiWorkingSet():
+// one backward and one forward sweep per entry, all entries at once, and their m x m Schur
+// complement). feedback() rolls the recursion out from dx0 (du_k = F_k dx_k + f_k), moves the
+// step onto the working set, and keeps it when it satisfies the QP's KKT conditions: every other
+// bound and row holds and every multiplier has its sign. It may change the working set first, up
+// to riccati_max_changes times (drop the most wrong multiplier, or add the most violated row).
+// The step kept is the condensed QP's solution (CoreRiccati tests in tests/core/test_core.cpp);
+// the QP takes its working set for its next warm start. When the check still fails, feedback()
+// condenses and solves the QP from its stored working set (info().riccati_fallback): that step
+// costs the recursion and the sweeps on top of the usual one. When H would not be positive
+// definite the recursion declines and prepare() condenses as usual (the QP regularises such H),
+// and so it does for a working set whose rows are nearly dependent.
 //
 // Bad input: a non-finite x0, or an x0 off the manifold by more than manifold_tolerance, is
 // rejected (InvalidMeasurement); a smaller deviation (float drift of a quaternion) is projected
@@ -67,13 +67,12 @@ enum class QpStart {
 struct RtiSettings : SolverSettings {
   ShiftStrategy shift = ShiftStrategy::ResimulateLast;
   QpStart qp_start = QpStart::Factored;
-  /// After a step of the hard QP (or a Riccati step) whose working set has at most
-  /// riccati_max_rows entries, prepare() runs the Riccati recursion with that working
-  /// set instead of the condensing, and feedback() keeps the Riccati step when it satisfies the
-  /// QP's KKT conditions (it is then the QP's solution), after at most riccati_max_changes
-  /// working-set changes; otherwise feedback() condenses and solves
-  /// the QP from the stored working set. Off with always_soften (every step then solves the
-  /// softened QP).
+  /// After a Riccati step, or a step of the hard QP with at most riccati_max_changes working-set
+  /// changes, whose working set has at most riccati_max_rows entries, prepare() runs the Riccati
+  /// recursion with that working set instead of the condensing, and feedback() keeps the Riccati
+  /// step when it satisfies the QP's KKT conditions (it is then the QP's solution), after at most
+  /// riccati_max_changes working-set changes; otherwise feedback() condenses and solves the QP from
+  /// the stored working set. Off with always_soften (every step then solves the softened QP).
   bool riccati_shortcut = true;
   /// Most working-set entries (bounds and rows) a Riccati step holds, in [0,
   /// Condensing::kRiccatiRows]: 0 keeps it to steps with nothing active (session 23's shortcut).
@@ -231,9 +230,13 @@ class RtiSolver {
         core_.applyStep(1.0);
         core_.mutableStates()[0] = x0n;
       }
-      // A step of the hard QP or a Riccati step (not a softened one): its working set is the
-      // hard QP's, which the next preparation's Riccati step holds if it is small enough.
-      riccati_candidate_ = st == Status::Solved;
+      // A Riccati step, or a step of the hard QP (not a softened one) that changed its working
+      // set at most riccati_max_changes times: the next preparation's Riccati step holds that
+      // working set if it is small enough. After a QP that changed it more, the next one likely
+      // does too (the quad's loops at N = 10 have runs of hundreds of such steps, about 35
+      // changes each): a Riccati step would fail its check and only add its cost to the QP's.
+      riccati_candidate_ =
+          st == Status::Solved && (info_.riccati_step || out.iterations <= riccati_max_changes_);
     }
     u0 = planUpdated(st) ? core_.inputs()[0] : safeInput();
     // Time advances by one sample whether or not this step succeeded.
@@ -304,7 +307,7 @@ class RtiSolver {
   bool prepared_ = false;
   bool hot_ready_ = false;
   bool riccati_ready_ = false;      ///< prepare() ran the Riccati recursion, not the condensing
-  bool riccati_candidate_ = false;  ///< the last step solved the hard QP (or was a Riccati step)
+  bool riccati_candidate_ = false;  ///< the last step was a Riccati step or a settled hard QP's
   bool shift_pending_ = false;
 };
 
