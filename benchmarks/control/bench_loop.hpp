@@ -108,7 +108,8 @@ void runLoop(benchmark::State& state, const typename C::Config& cfg,
     tf.push_back(us(t1, t2));
     ts.push_back(us(t0, t2));
     qp_iterations += ctrl.info().qp_iterations;
-    const RtiInfo& rti = ctrl.info().rti;
+    // auto (a dependent type): scripts/ab.sh compiles this header against older libraries.
+    const auto& rti = ctrl.info().rti;
     (rti.riccati_step ? ts_riccati : ts_qp).push_back(us(t0, t2));
     const bool held = rti.riccati_step && (rti.riccati_rows > 0 || rti.riccati_changes > 0);
     if (held) ts_held.push_back(us(t0, t2));

@@ -171,15 +171,12 @@ class Condensing {
     Vec<kNu> f;         ///< feedforward
     Vec<kNdx> p;        ///< gradient of the cost-to-go at dx_k = 0
     Mat<kNu, kNu> L;    ///< Rh = L L' (lower triangle; the diagonal holds 1 / L_jj)
-    // Responses of the Riccati step to the multipliers of the working set (riccatiWorkingSet()),
-    // one row per active bound or row (so that the roll-out is one GEMM for all of them):
-    // [dx_k' du_k'] and the feedforward that gives du_k.
-    Mat<kRiccatiRows, kNz> Zw;
-    Mat<kRiccatiRows, kNu> Fw;
   };
 
   Condensing()
       : nodes_(kN + 1),
+        zw_(kN + 1, Mat<kRiccatiRows, kNz>::Zero()),
+        fw_(kN + 1, Mat<kRiccatiRows, kNu>::Zero()),
         H(kNv, kNv),
         h0(kNv),
         A(kNg, kNv),
@@ -224,8 +221,6 @@ class Condensing {
       n.f.setZero();
       n.p.setZero();
       n.L.setZero();
-      n.Zw.setZero();
-      n.Fw.setZero();
     }
     in_ws_.fill(0);
   }
@@ -569,15 +564,16 @@ class Condensing {
   /// of the objective, the minimiser is the Riccati step z0 (riccatiStep()) plus D nu, D =
   /// -H^-1 C_W'; C_W z = b_W then gives M nu = C_W z0 - b_W with M = C_W H^-1 C_W' = -C_W D
   /// (m x m, positive definite when the entries are independent). Here: D in the sparse
-  /// variables (per node Zw: for each entry, a backward sweep of the recursion's vector part
+  /// variables (per node zw_: for each entry, a backward sweep of the recursion's vector part
   /// from the entry's unit term and a roll-out from dx_0 = 0 without gaps, all entries at once),
   /// M and its Cholesky factor. Returns false, for the condensed QP to take the step, with more
   /// than kRiccatiRows entries, with a row of node 0 without inputs (condense() drops it), or
   /// when a pivot of M's Cholesky is at most 1e-9 of its diagonal entry (entries nearly
-  /// dependent). An empty working set costs nothing.
+  /// dependent). active: ws's number of entries (0: nothing to read).
   template <class WS>
-  bool riccatiWorkingSet(const WS& ws) noexcept {
+  bool riccatiWorkingSet(const WS& ws, int active) noexcept {
     clearWs();
+    if (active == 0) return true;
     for (int c = 0; c < kNv + kNg; ++c) {
       const int code = ws(c);
       if (code == 0) continue;
@@ -598,6 +594,8 @@ class Condensing {
 
   /// Entries of the working set the Riccati step holds (0 after riccatiWorkingSet() declined).
   int riccatiRows() const noexcept { return m_; }
+  /// Entry j's index in the QP (bounds, then kNv + row of A), j < riccatiRows().
+  int riccatiEntry(int j) const noexcept { return ws_[j].index; }
 
   /// The Riccati step from dx0 on the working set of riccatiWorkingSet(), into du and dx, with
   /// its multipliers in the QP's convention (H du + h = sum of y_i a_i over the active bounds and
@@ -639,11 +637,10 @@ class Condensing {
         du = du0_;
         dx = dx0_;
         for (int k = 0; k <= kN; ++k) {
-          const Node& n = nodes_[k];
-          detail::gemvT(kNdx, m_, n.Zw.data(), kRiccatiRows, nu, dx[k].data());
+          const double* zw = zw_[k].data();
+          detail::gemvT(kNdx, m_, zw, kRiccatiRows, nu, dx[k].data());
           if (k < kN)
-            detail::gemvT(kNu, m_, n.Zw.data() + kNdx * kRiccatiRows, kRiccatiRows, nu,
-                          du.data() + k * kNu);
+            detail::gemvT(kNu, m_, zw + kNdx * kRiccatiRows, kRiccatiRows, nu, du.data() + k * kNu);
         }
       }
       WsEntry add;
@@ -763,7 +760,7 @@ class Condensing {
     if constexpr (kNcN > 0)
       for (int j = j0; j < m_; ++j)
         if (ws_[j].kind == WsEntry::kTerminal) s.col(j - j0) = CxN_.row(ws_[j].row).transpose();
-    for (int k = kN - 1; k > last; --k) nodes_[k].Fw.middleRows(j0, cols).setZero();
+    for (int k = kN - 1; k > last; --k) fw_[k].middleRows(j0, cols).setZero();
     for (int k = std::min(last, kN - 1); k >= 0; --k) {
       Node& n = nodes_[k];
       Mat<kNz, kRiccatiRows> y;
@@ -792,7 +789,7 @@ class Condensing {
           double v = w[a];
           for (int b = a + 1; b < kNu; ++b) v -= n.L(b, a) * w[b];
           w[a] = v * n.L(a, a);
-          n.Fw(j0 + j, a) = -w[a];
+          fw_[k](j0 + j, a) = -w[a];
         }
       }
       s.leftCols(cols) = y.template topRows<kNdx>().leftCols(cols);
@@ -800,22 +797,20 @@ class Condensing {
                      true);
     }
     constexpr int R = kRiccatiRows;
-    nodes_[0].Zw.block(j0, 0, cols, kNdx).setZero();
+    zw_[0].block(j0, 0, cols, kNdx).setZero();
     for (int k = 0; k < kN; ++k) {
-      Node& n = nodes_[k];
-      double* z = n.Zw.data() + j0;
-      n.Zw.block(j0, kNdx, cols, kNu) = n.Fw.middleRows(j0, cols);
+      const Node& n = nodes_[k];
+      double* z = zw_[k].data() + j0;
+      zw_[k].block(j0, kNdx, cols, kNu) = fw_[k].middleRows(j0, cols);
       detail::gemmNN(cols, kNu, kNdx, z, R, n.Ft.data(), kNdx, z + kNdx * R, R, true);
-      detail::gemmNN(cols, kNdx, kNz, z, R, n.AB.data(), kNz, nodes_[k + 1].Zw.data() + j0, R,
-                     false);
+      detail::gemmNN(cols, kNdx, kNz, z, R, n.AB.data(), kNz, zw_[k + 1].data() + j0, R, false);
     }
   }
 
   // Column c of M = -C_W D (and its row, M symmetric): a_i'D_c at entry i's node.
   void schurColumn(int c) noexcept {
     for (int i = 0; i < m_; ++i) {
-      const Node& n = nodes_[ws_[i].node];
-      const double* z = n.Zw.data() + c;
+      const double* z = zw_[ws_[i].node].data() + c;
       M_(i, c) = M_(c, i) =
           -entryValue(ws_[i], z, kRiccatiRows, z + kNdx * kRiccatiRows, kRiccatiRows);
     }
@@ -843,9 +838,7 @@ class Condensing {
     const int last = m_ - 1;
     if (j != last) {
       ws_[j] = ws_[last];
-      for (Node& n : nodes_) {
-        n.Zw.row(j) = n.Zw.row(last);
-      }
+      for (auto& z : zw_) z.row(j) = z.row(last);
       M_.row(j).head(m_) = M_.row(last).head(m_);
       M_.col(j).head(m_) = M_.col(last).head(m_);
       M_(j, j) = M_(last, last);
@@ -1058,6 +1051,12 @@ class Condensing {
   }
 
   std::vector<Node> nodes_;
+  // Responses of the Riccati step to the multipliers of the working set (riccatiWorkingSet()),
+  // per node, one row per active bound or row (so that the roll-out is one GEMM for all of
+  // them): [dx_k' du_k'] and the feedforward that gives du_k. Apart from the nodes, whose
+  // stride they would more than double (the seed's plain Riccati steps took 1.07x as long).
+  std::vector<Mat<kRiccatiRows, kNz>> zw_;
+  std::vector<Mat<kRiccatiRows, kNu>> fw_;
 
  public:
   // Condensed data (Dynamic storage sized once; see the header comment for their meaning).

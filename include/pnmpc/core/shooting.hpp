@@ -206,8 +206,9 @@ class Shooting {
   /// dependent, or when something is not finite.
   bool prepareRiccati(int max_rows) noexcept {
     const auto& ws = qp_.workingSet();
-    if ((ws.array() != 0).count() > std::min(max_rows, Cond::kRiccatiRows)) return false;
-    return cond_.riccati() && cond_.riccatiWorkingSet(ws);
+    const int active = static_cast<int>((ws.array() != 0).count());
+    if (active > std::min(max_rows, Cond::kRiccatiRows)) return false;
+    return cond_.riccati() && cond_.riccatiWorkingSet(ws, active);
   }
 
   /// The Riccati step for dx0 on that working set into du_, dx_, yb_ and yc_, kept when it
@@ -224,8 +225,10 @@ class Shooting {
       cond_.riccatiWorkingSetCodes(ws_codes_);
       qp_.setWorkingSet(ws_codes_);
     }
-    for (int g = 0; g < kNg; ++g)
-      yc_scaled_(g) = yc_(g) != 0.0 ? std::numeric_limits<double>::quiet_NaN() : 0.0;
+    yc_scaled_.setZero();
+    for (int j = 0; j < cond_.riccatiRows(); ++j)
+      if (cond_.riccatiEntry(j) >= kNv)
+        yc_scaled_(cond_.riccatiEntry(j) - kNv) = std::numeric_limits<double>::quiet_NaN();
     return true;
   }
 
