@@ -904,6 +904,9 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
     ASSERT_EQ(small.feedback(x, u_small), Status::Solved) << i;
     worst_u = std::max(worst_u, (u_small - u_cond).lpNorm<Eigen::Infinity>());
     last_ws_small = static_cast<int>((small.core().qp().workingSet().array() != 0).count());
+    if (small.info().riccati_step) {
+      EXPECT_LE(last_ws_small, kSmall) << i << ": a Riccati step holds at most riccati_max_rows";
+    }
     const RtiInfo& info = ric.info();
     EXPECT_EQ(info.riccati_step || info.riccati_fallback, info.prepare_riccati);
     const int ws = static_cast<int>((ric.core().qp().workingSet().array() != 0).count());

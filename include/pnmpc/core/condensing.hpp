@@ -607,11 +607,12 @@ class Condensing {
   /// would: it drops the entry whose multiplier is the most wrong, or else adds the most
   /// violated bound or row (violation over its row's norm), recomputes that entry's responses
   /// (one sweep) and M's factor, and tries again, at most max_changes times (changes: how many
-  /// it made). false: the condensed QP takes the step (the working set held here may then be
-  /// another than the QP's; riccatiWorkingSet() reads the QP's again).
+  /// it made), never holding more than max_rows entries. false: the condensed QP takes the step
+  /// (the working set held here may then be another than the QP's; riccatiWorkingSet() reads the
+  /// QP's again).
   bool riccatiSolve(const Tangent& dx0, const VectorX& lbu, const VectorX& ubu, VectorX& du,
-                    std::vector<Tangent>& dx, VectorX& yb, VectorX& yc, int max_changes,
-                    int& changes) noexcept {
+                    std::vector<Tangent>& dx, VectorX& yb, VectorX& yc, int max_rows,
+                    int max_changes, int& changes) noexcept {
     changes = 0;
     riccatiStep(dx0, du, dx);
     if (m_ > 0) {
@@ -656,7 +657,8 @@ class Condensing {
         }
         return true;
       }
-      if (viol < 0 || changes == max_changes || m_ == kRiccatiRows) return false;
+      if (viol < 0 || changes == max_changes || m_ >= std::min(max_rows, kRiccatiRows))
+        return false;
       ++changes;
       if (m_ == 0) {
         du0_ = du;

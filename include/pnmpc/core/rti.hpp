@@ -201,7 +201,8 @@ class RtiSolver {
       core_.model().difference(x0n, core_.states()[0], dx0);
       detail::QpOutcome out;
       int changes = 0;
-      info_.riccati_step = riccati_ready_ && core_.solveRiccati(dx0, riccati_max_changes_, changes);
+      info_.riccati_step = riccati_ready_ && core_.solveRiccati(dx0, riccati_max_rows_,
+                                                                riccati_max_changes_, changes);
       info_.riccati_changes = changes;
       info_.riccati_fallback = riccati_ready_ && !info_.riccati_step;
       if (info_.riccati_step) {

@@ -213,13 +213,14 @@ class Shooting {
 
   /// The Riccati step for dx0 on that working set into du_, dx_, yb_ and yc_, kept when it
   /// satisfies the condensed QP's KKT conditions (Condensing::riccatiSolve(), which may change
-  /// the working set up to max_changes times; changes: how many it made). The QP then takes
+  /// the working set up to max_changes times, to at most max_rows entries; changes: how many it
+  /// made). The QP then takes
   /// the working set the step ended with, for its next warm start and the next preparation.
   /// False otherwise (du_, dx_ and the multipliers are then the QP's to overwrite).
   /// rowDualsScaled() has no row scaling to apply here (nothing is condensed): after a Riccati
   /// step it is NaN at the active rows and zero elsewhere.
-  bool solveRiccati(const Tangent& dx0, int max_changes, int& changes) noexcept {
-    if (!cond_.riccatiSolve(dx0, lbu_, ubu_, du_, dx_, yb_, yc_, max_changes, changes))
+  bool solveRiccati(const Tangent& dx0, int max_rows, int max_changes, int& changes) noexcept {
+    if (!cond_.riccatiSolve(dx0, lbu_, ubu_, du_, dx_, yb_, yc_, max_rows, max_changes, changes))
       return false;
     if (changes > 0) {
       cond_.riccatiWorkingSetCodes(ws_codes_);
