@@ -266,6 +266,55 @@ TEST(ClosedLoop, TheRiccatiShortcutGivesTheCondensedCommands) {
       riccati, held, fallback, active, worst);
 }
 
+// The same for the tilted hexa's tilted hover, whose thrust bounds are active along the horizon:
+// most of its steps are Riccati steps that hold those bounds as a working set (the sweeps over
+// the thrust rows of [A B], Gtmr::kIntegratedInputs), against condensing every step.
+TEST(ClosedLoop, HeldWorkingSetsGiveTheCondensedCommands) {
+  using C = PerceptiveController<6, 0, 20>;
+  C::Config cfg;
+  cfg.vehicle = presets::tiltedHexarotor();
+  cfg.dt = 0.05;
+  C::Config cfg_cond = cfg;
+  cfg_cond.rti.riccati_shortcut = false;
+  C ric(cfg), cond(cfg_cond);
+  Gtmr<6>::Thrusts g;
+  ric.model().hoverThrusts(quatIdentity(), g);
+  C::State x = Gtmr<6>::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
+  ric.reset(x);
+  cond.reset(x);
+  ReferencePoint ref;
+  ref.p = Eigen::Vector3d(0.0, 0.0, 1.0);
+  ref.q = quatExp(Eigen::Vector3d(30.0 * kDeg, 0.0, 0.0));
+  for (int k = 0; k <= C::kHorizon; ++k) {
+    ric.setReference(k, ref);
+    cond.setReference(k, ref);
+  }
+  const Rk4<Gtmr<6>> plant(ric.model(), 0.002, 1);
+  int held = 0, rows = 0;
+  double worst = 0.0;
+  for (int step = 0; step < 1500; ++step) {
+    ASSERT_TRUE(planUpdated(ric.step(x))) << step;
+    ASSERT_TRUE(planUpdated(cond.step(x))) << step;
+    const RtiInfo& info = ric.info().rti;
+    if (info.riccati_step && info.riccati_rows > 0) {
+      ++held;
+      rows = std::max(rows, info.riccati_rows);
+    }
+    const C::Input u = cond.command();
+    worst = std::max(
+        worst, (ric.command() - u).lpNorm<Eigen::Infinity>() / (1.0 + u.lpNorm<Eigen::Infinity>()));
+    C::State xn;
+    plant.integrate(x, u, xn);
+    x = xn;
+  }
+  EXPECT_GT(held, 300);
+  EXPECT_LT(worst, 1e-6);
+  std::printf(
+      "1,500 steps: %d Riccati steps holding working sets of up to %d entries; commands within "
+      "%.1e (relative) of condensing every step\n",
+      held, rows, worst);
+}
+
 TEST(ClosedLoop, PrepareAndFeedbackAllocateNothing) {
   if (!test::allocationCountingAvailable()) GTEST_SKIP() << "allocation counting unavailable";
   using C = PerceptiveController<4, 2, 20>;

@@ -250,6 +250,77 @@ TEST(GtmrOcp, CondensedRowsEqualTheDenseProducts) {
   std::printf("condensed rows against the dense products: worst difference %.1e\n", worst);
 }
 
+// The backward products over the GTMR's thrust rows (Gtmr::kIntegratedInputs: the condensing's
+// GEMMs skip them and add their two entries per row by hand) against Eigen's dense products of
+// the stored [A B]: condense()'s K_k = Z_k + [A B]'W_k+1 [A B] (all of it) and riccati()'s
+// blocks Qh, St, Rh with P_k = Qh - St Rh^-1 St' and F_k' = -St Rh^-1. A random trajectory near
+// hover, with gaps.
+template <class Ocp>
+double costToGoWorst(const Ocp& ocp, unsigned seed) {
+  using Cond = Condensing<Ocp>;
+  constexpr int N = Ocp::kHorizon, nu = Ocp::kNu, ndx = Ocp::kNdx, nz = ndx + nu;
+  static_assert(Ocp::Model::kIntegratedInputs == nu, "the GTMR's thrusts integrate the inputs");
+  std::mt19937 rng(seed);
+  std::vector<typename Ocp::State> xs(N + 1);
+  std::vector<typename Ocp::Input> us(N);
+  std::vector<typename Ocp::Param> ps(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    typename Ocp::Input u;
+    randomPoint(rng, ocp, xs[k], u, ps[k]);
+    if (k < N) us[k] = u;
+  }
+  const Rk4<typename Ocp::Model> rk4(ocp.model(), ocp.dt(), ocp.substeps());
+  auto cond = std::make_unique<Cond>();
+  if (!std::isfinite(cond->linearize(ocp, rk4, xs, us, ps, 1e-6)) || !cond->condense())
+    return std::numeric_limits<double>::infinity();
+  double worst = 0.0;
+  Eigen::MatrixXd next = cond->node(N).K.topLeftCorner(ndx, ndx);
+  for (int k = N - 1; k >= 0; --k) {
+    const auto& n = cond->node(k);
+    const Eigen::MatrixXd AB = n.AB;
+    const Eigen::MatrixXd want = n.Z + AB.transpose() * next * AB;
+    worst = std::max(worst, relErr(n.K, want));
+    next = n.K.topLeftCorner(ndx, ndx);
+  }
+  if (!cond->riccati()) return std::numeric_limits<double>::infinity();
+  next = cond->node(N).K.topLeftCorner(ndx, ndx);
+  for (int k = N - 1; k >= 0; --k) {
+    const auto& n = cond->node(k);
+    const Eigen::MatrixXd AB = n.AB;
+    const Eigen::MatrixXd Kd = n.Z + AB.transpose() * next * AB;
+    const Eigen::MatrixXd St = Kd.topRightCorner(ndx, nu), Rh = Kd.bottomRightCorner(nu, nu);
+    const Eigen::LLT<Eigen::MatrixXd> llt(Rh);
+    const Eigen::MatrixXd P = Kd.topLeftCorner(ndx, ndx) - St * llt.solve(St.transpose());
+    const Eigen::MatrixXd Ft = -llt.solve(St.transpose()).transpose();
+    worst = std::max(worst, relErr(n.K.rightCols(nu), Kd.rightCols(nu)));
+    worst = std::max(worst, relErr(n.K.topLeftCorner(ndx, ndx), P));
+    worst = std::max(worst, relErr(n.Ft, Ft));
+    next = n.K.topLeftCorner(ndx, ndx);
+    static_assert(nz == Cond::kNz);
+  }
+  return worst;
+}
+
+TEST(GtmrOcp, CostToGoOverTheThrustRowsEqualsTheDenseProduct) {
+  const Gtmr<4> motor_quad(presets::quadrotorXMotorLimited());
+  const GtmrOcp<4, 0, 10, true> seed_like(motor_quad, 0.1, 1, GtmrWeights{}, {}, {});
+  const Gtmr<4> quad(presets::quadrotorX());
+  const GtmrOcp<4, 2, 20> two_pairs(quad, 0.05, 1, GtmrWeights{},
+                                    {test::frontCamera(), test::downCamera()}, {{0}, {1}});
+  const Gtmr<6> hexa(presets::tiltedHexarotor());
+  const GtmrOcp<6, 3, 10> hexa_pairs(hexa, 0.1, 2, GtmrWeights{},
+                                     {test::frontCamera(), test::downCamera()}, {{1}, {0}, {1}});
+  double worst = 0.0;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    worst = std::max(worst, costToGoWorst(seed_like, seed));
+    worst = std::max(worst, costToGoWorst(two_pairs, seed));
+    worst = std::max(worst, costToGoWorst(hexa_pairs, seed));
+  }
+  EXPECT_LT(worst, 1e-11);
+  std::printf("cost-to-go products against Eigen's dense ones: worst relative difference %.1e\n",
+              worst);
+}
+
 TEST(GtmrOcp, FovRowsAreFeasibleExactlyWhenTheFeatureIsVisible) {
   const Gtmr<4> quad(presets::quadrotorX());
   const GtmrOcp<4, 1, 10> ocp(quad, 0.1, 1, GtmrWeights{}, {test::frontCamera()}, {{0}});

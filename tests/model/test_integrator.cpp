@@ -55,6 +55,17 @@ void checkSensitivities(const GtmrParameters& p, int substeps, unsigned seed) {
     }
     EXPECT_LT(relativeError(A, A_fd), 1e-6) << "trial " << trial;
     EXPECT_LT(relativeError(B, B_fd), 1e-6) << "trial " << trial;
+    // The thrust rows the condensing relies on (Gtmr::kIntegratedInputs): exactly [0 I dt I].
+    for (int i = M::kNdx - M::kIntegratedInputs; i < M::kNdx; ++i) {
+      const int j = i - M::kNdx + M::kNu;
+      for (int c = 0; c < M::kNdx; ++c) EXPECT_EQ(A(i, c), c == i ? 1.0 : 0.0) << i << " " << c;
+      for (int c = 0; c < M::kNu; ++c) {
+        if (c == j)
+          EXPECT_NEAR(B(i, c), 0.05, 1e-15);
+        else
+          EXPECT_EQ(B(i, c), 0.0) << i << " " << c;
+      }
+    }
   }
 }
 

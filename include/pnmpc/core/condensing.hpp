@@ -297,15 +297,11 @@ class Condensing {
   /// row_scale, row_dropped, row_length (lb, ub are set by linearize()). Returns false when the
   /// result is not finite.
   bool condense() noexcept {
-    // Backward: K_k = Z_k + [A B]'W_k+1 [A B] holds W_k, M_k and the diagonal block of H. With
-    // ABt = [A B]' as stored: (W [A B])' = ABt W (W symmetric), then K += ABt (ABt W)'.
+    // Backward: K_k = Z_k + [A B]'W_k+1 [A B] (costToGo) holds W_k, M_k and the diagonal block
+    // of H.
     for (int k = kN - 1; k >= 0; --k) {
       Node& n = nodes_[k];
-      Mat<kNz, kNdx> WABt;
-      detail::gemmNN(kNz, kNdx, kNdx, n.AB.data(), kNz, nodes_[k + 1].K.data(), kNz, WABt.data(),
-                     kNz, false);
-      detail::gemmNTAdd(kNz, kNz, kNdx, n.AB.data(), kNz, WABt.data(), kNz, n.Z.data(), n.K.data(),
-                        kNz);
+      costToGo(n, nodes_[k + 1].K.data(), true);
       H.block(k * kNu, k * kNu, kNu, kNu) = n.K.template bottomRightCorner<kNu, kNu>();
     }
     // Forward, on the transposes: Tt_k = [G_k0 .. G_k,k-1]' (k nu rows, kNdx columns) and the
@@ -472,15 +468,9 @@ class Condensing {
     for (int k = kN - 1; k >= 0; --k) {
       Node& n = nodes_[k];
       const Node& next = nodes_[k + 1];
-      Mat<kNz, kNdx> WABt;
-      detail::gemmNN(kNz, kNdx, kNdx, n.AB.data(), kNz, next.K.data(), kNz, WABt.data(), kNz,
-                     false);
       // K's blocks Qh (top left) and [St; Rh] (its last nu columns); Sh (bottom left), the
       // transpose of St, is not formed (16 % of the product's FMAs at the GTMR's sizes).
-      detail::gemmNTAdd(kNdx, kNdx, kNdx, n.AB.data(), kNz, WABt.data(), kNz, n.Z.data(),
-                        n.K.data(), kNz);
-      detail::gemmNTAdd(kNz, kNu, kNdx, n.AB.data(), kNz, WABt.data() + kNdx, kNz,
-                        n.Z.data() + kNdx * kNz, n.K.data() + kNdx * kNz, kNz);
+      costToGo(n, next.K.data(), false);
       Vec<kNdx> v = next.p;  // P_k+1 d_k + p_k+1
       detail::gemvN(kNdx, kNdx, next.K.data(), kNz, n.d.data(), v.data());
       Vec<kNz> g = n.g;
@@ -700,6 +690,70 @@ class Condensing {
     return false;
   }
 
+  // The model's kIntegratedInputs (core/integrator.hpp), 0 when it declares none.
+  template <class M>
+  static constexpr auto integratedInputs(int) noexcept -> decltype(int(M::kIntegratedInputs)) {
+    return M::kIntegratedInputs;
+  }
+  template <class M>
+  static constexpr int integratedInputs(long) noexcept {
+    return 0;
+  }
+  static constexpr int kIntegrated = integratedInputs<typename Problem::Model>(0);
+  static_assert(kIntegrated >= 0 && kIntegrated <= kNu && kIntegrated <= kNdx,
+                "Model::kIntegratedInputs must be in [0, min(kNdx, kNu)]");
+  static constexpr int kDenseRows = kNdx - kIntegrated;  // rows of [A B] the GEMMs run over
+  // A(i, i) and B(i, i - kNdx + kNu) of the integrated rows i (kIntegrated > 0).
+  static Vec<kIntegrated> integratedA(const Node& n) noexcept {
+    Vec<kIntegrated> a;
+    for (int i = 0; i < kIntegrated; ++i) a(i) = n.AB(kDenseRows + i, kDenseRows + i);
+    return a;
+  }
+  static Vec<kIntegrated> integratedB(const Node& n) noexcept {
+    Vec<kIntegrated> b;
+    for (int i = 0; i < kIntegrated; ++i) b(i) = n.AB(kDenseRows + i, kDenseRows + kNu + i);
+    return b;
+  }
+
+  // K = Z + [A B]' P [A B] for node n's [A B] and P = P_k+1 or W_k+1 (kNdx x kNdx, leading
+  // dimension kNz, symmetric): all of K (full), or only its blocks Qh (top left) and [St; Rh]
+  // (its last nu columns). With ABt = [A B]' as stored: X' = ABt P (X = P [A B]), then K = Z + X'
+  // [A B], each entry K(c, a) = Z(c, a) + X(:, c)'[A B](:, a) (K is symmetric: this is the entry
+  // a GEMM of [A B]'X puts at (a, c)). The last kIntegrated rows of [A B] (the states that
+  // integrate inputs, such as the GTMR's thrusts) have two entries each, A(i, i) and B(i, i -
+  // kNdx + kNu): both GEMMs run over the other rows only, and those rows add packets of X' (its
+  // rows i, contiguous in each column) and columns i and i + kNu of K (the GTMR's recursion: 25 %
+  // fewer FMAs).
+  static void costToGo(Node& n, const double* P, bool full) noexcept {
+    constexpr int kDense = kDenseRows;
+    Mat<kNz, kNdx> Xt;  // ABt P
+    double* K = n.K.data();
+    detail::gemmNN(kNz, kNdx, kDense, n.AB.data(), kNz, P, kNz, Xt.data(), kNz, false);
+    if constexpr (kIntegrated > 0) {
+      const Vec<kIntegrated> a = integratedA(n), b = integratedB(n);
+      for (int c = 0; c < kNdx; ++c) {
+        const Eigen::Map<const Vec<kIntegrated>> p(P + c * kNz + kDense);
+        Xt.col(c).template segment<kIntegrated>(kDense) += a.cwiseProduct(p);
+        Xt.col(c).template segment<kIntegrated>(kDense + kNu) += b.cwiseProduct(p);
+      }
+    }
+    if (full) {
+      detail::gemmNTAdd(kNz, kNz, kDense, Xt.data(), kNz, n.AB.data(), kNz, n.Z.data(), K, kNz);
+    } else {
+      detail::gemmNTAdd(kNdx, kNdx, kDense, Xt.data(), kNz, n.AB.data(), kNz, n.Z.data(), K, kNz);
+      detail::gemmNTAdd(kNz, kNu, kDense, Xt.data(), kNz, n.AB.data() + kNdx, kNz,
+                        n.Z.data() + kNdx * kNz, K + kNdx * kNz, kNz);
+    }
+    for (int i = kDense; i < kNdx; ++i) {
+      const double a = n.AB(i, i), b = n.AB(i, i + kNu);
+      if (full)
+        n.K.col(i) += a * Xt.col(i);
+      else
+        n.K.col(i).template head<kNdx>() += a * Xt.col(i).template head<kNdx>();
+      n.K.col(i + kNu) += b * Xt.col(i);
+    }
+  }
+
   // One bound or row of riccatiWorkingSet()'s working set.
   struct WsEntry {
     enum Kind { kBound, kStage, kTerminal };
@@ -766,9 +820,18 @@ class Condensing {
     for (int k = std::min(last, kN - 1); k >= 0; --k) {
       Node& n = nodes_[k];
       Mat<kNz, kRiccatiRows> y;
-      if (k < last)
-        detail::gemmNN(kNz, cols, kNdx, n.AB.data(), kNz, s.data(), kNdx, y.data(), kNz, false);
-      else
+      if (k < last) {  // y = ABt s, over the rows of [A B] that are not integrated inputs
+        detail::gemmNN(kNz, cols, kDenseRows, n.AB.data(), kNz, s.data(), kNdx, y.data(), kNz,
+                       false);
+        if constexpr (kIntegrated > 0) {
+          const Vec<kIntegrated> a = integratedA(n), b = integratedB(n);
+          for (int j = 0; j < cols; ++j) {
+            const Vec<kIntegrated> sj = s.col(j).template tail<kIntegrated>();
+            y.col(j).template segment<kIntegrated>(kDenseRows) += a.cwiseProduct(sj);
+            y.col(j).template segment<kIntegrated>(kDenseRows + kNu) += b.cwiseProduct(sj);
+          }
+        }
+      } else
         y.leftCols(cols).setZero();
       for (int j = j0; j < m_; ++j) {
         const WsEntry& e = ws_[j];
@@ -805,7 +868,12 @@ class Condensing {
       double* z = zw_[k].data() + j0;
       zw_[k].block(j0, kNdx, cols, kNu) = fw_[k].middleRows(j0, cols);
       detail::gemmNN(cols, kNu, kNdx, z, R, n.Ft.data(), kNdx, z + kNdx * R, R, true);
-      detail::gemmNN(cols, kNdx, kNz, z, R, n.AB.data(), kNz, zw_[k + 1].data() + j0, R, false);
+      double* zn = zw_[k + 1].data() + j0;  // dx_k+1' = z ABt, the integrated columns by hand
+      detail::gemmNN(cols, kDenseRows, kNz, z, R, n.AB.data(), kNz, zn, R, false);
+      for (int i = kDenseRows; i < kNdx; ++i) {
+        const double a = n.AB(i, i), b = n.AB(i, i + kNu);
+        for (int j = 0; j < cols; ++j) zn[i * R + j] = a * z[i * R + j] + b * z[(i + kNu) * R + j];
+      }
     }
   }
 

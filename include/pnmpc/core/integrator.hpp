@@ -24,6 +24,10 @@
 //   // optional: a reduced Sensitivity (only the blocks not known in closed form) and its
 //   // start value; without it S starts as [E 0] with E from tangentToEmbedding.
 //   void initialSensitivity(const State& x, Sensitivity& S) const noexcept;
+//   // optional: the last m tangent coordinates integrate the last m inputs (x_i' = u_j, with j =
+//   // i - kNdx + kNu, nothing else in their rates): their rows of [A B] are zero but for A(i, i)
+//   // and B(i, j). The condensing's backward products then skip those rows (condensing.hpp).
+//   static constexpr int kIntegratedInputs = m;  // 0 <= m <= min(kNdx, kNu)
 //
 // The ODE is integrated in the embedding (classic RK4, fourth order), the result is projected
 // back onto the manifold once per interval, and the sensitivities are carried through the same

@@ -39,6 +39,9 @@ class Gtmr {
   static constexpr int kNx = 13 + NumRotors;
   static constexpr int kNdx = 12 + NumRotors;
   static constexpr int kNu = NumRotors;
+  /// The thrusts (the last tangent coordinates) integrate the inputs, gamma+ = gamma + dt u:
+  /// their rows of [A B] are [0 I dt I] (core/integrator.hpp).
+  static constexpr int kIntegratedInputs = NumRotors;
   // Offsets in the stored state and in the tangent.
   static constexpr int kP = 0, kQ = 3, kV = 7, kW = 10, kG = 13;
   static constexpr int kDp = 0, kDth = 3, kDv = 6, kDw = 9, kDg = 12;
