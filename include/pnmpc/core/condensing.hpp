@@ -59,8 +59,11 @@ namespace detail {
 /// transposed, which only broadcasts B (about half of the GTMR's rows are unit rows). Gathered
 /// as rows for a GEMM of Jd' (W Jd) they took two strided copies each and the kernel's own
 /// transposed copy of Jd: 2,000 instead of 1,760 cycles for the quad's 26 x 20 (Zen 2, session
-/// 14). A GEMM over only the columns those rows reach (16 of 20 for the GTMR: no such row reaches
-/// the inputs) was not faster: at these sizes the copies cost more than the FMAs.
+/// 14). A GEMM over only the columns those rows reach, gathered, was not faster: at these sizes
+/// the copies cost more than the FMAs. Without copies, the GEMM stops at a multiple of 8 when
+/// those rows reach nothing past it (16 of 20 for the quad, whose other rows reach no input) and
+/// the rest of Z is zeroed: the seed's 10 stages 1.46 -> 1.13 µs (session 25). The hexa's reach
+/// (18 of 24) is not trimmed: rounded up to 20 (half a packet), its step ran 4 % slower.
 /// declared_unit (Rows entries, may be null): unit rows the caller knows of (the problem's
 /// stageUnitRows / terminalUnitRows, core/ocp.hpp): declared_unit[i] = c says row i is e_c', -1
 /// says nothing; the row scan (detail::rowStructure, about 200 cycles for the GTMR's 22 x 20) is
@@ -92,7 +95,21 @@ void gaussNewtonProduct(const Eigen::Matrix<double, Rows, Cols, Options>& J,
     wr(nd) = w(i) * r(i);
     ++nd;
   }
-  gemmNT(Cols, Cols, nd, Jt.data(), Cols, WJt.data(), Cols, Z, ldz, false);
+  // When the general rows reach none of the columns past the last multiple of 8 below Cols (the
+  // GTMR's inputs, 16 of 20, for the quad), the GEMM stops there and Z's rest is zeroed.
+  constexpr int kTrim = (Cols - 1) / 8 * 8;
+  int hi = Cols;
+  if constexpr (kTrim >= 8) {
+    bool zero = true;
+    for (int c = 0; c < nd && zero; ++c)
+      zero = !(Jt.col(c).template segment<Cols - kTrim>(kTrim).array() != 0.0).any();
+    if (zero) hi = kTrim;
+  }
+  gemmNT(hi, hi, nd, Jt.data(), Cols, WJt.data(), Cols, Z, ldz, false);
+  for (int c = 0; c < hi; ++c)
+    for (int r = hi; r < Cols; ++r) Z[c * ldz + r] = 0.0;
+  for (int c = hi; c < Cols; ++c)
+    for (int r = 0; r < Cols; ++r) Z[c * ldz + r] = 0.0;
   for (int j = 0; j < Cols; ++j) g[j] = 0.0;
   gemvN(Cols, nd, Jt.data(), Cols, wr.data(), g);
   for (int i = 0; i < Rows; ++i) {

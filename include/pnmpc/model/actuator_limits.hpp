@@ -48,11 +48,11 @@ struct ActuatorLimits {
         const double g = gamma > 1e-9 ? gamma : 1e-9;
         const double k = m.drag_coefficient / m.thrust_coefficient;
         const double a = 2.0 * std::sqrt(m.thrust_coefficient) / m.rotor_inertia;
-        const double sg = std::sqrt(g);
+        const double sg = std::sqrt(g), half_inv_sg = 0.5 / sg;
         lo = a * sg * (m.torque_min - k * g);
         hi = a * sg * (m.torque_max - k * g);
-        dlo = a * ((m.torque_min - k * g) / (2.0 * sg) - k * sg);
-        dhi = a * ((m.torque_max - k * g) / (2.0 * sg) - k * sg);
+        dlo = a * ((m.torque_min - k * g) * half_inv_sg - k * sg);
+        dhi = a * ((m.torque_max - k * g) * half_inv_sg - k * sg);
         return;
       }
       case RateBoundKind::Custom:
