@@ -205,6 +205,39 @@ TEST(ClosedLoop, TiltedHexaHoldsATiltedHoverWithThrustBoundsActive) {
   EXPECT_EQ(failures, 0);
 }
 
+// Two controllers of one configuration, one with the Riccati steps (the default) and one
+// condensing every step, both reset to a level hover at (0, 0, 1).
+template <class C>
+struct RiccatiAndCondensed {
+  explicit RiccatiAndCondensed(const typename C::Config& cfg) : ric(cfg), cond(condensed(cfg)) {
+    typename C::Model::Thrusts g;
+    ric.model().hoverThrusts(quatIdentity(), g);
+    x = C::Model::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
+    ric.reset(x);
+    cond.reset(x);
+  }
+  static typename C::Config condensed(typename C::Config cfg) {
+    cfg.rti.riccati_shortcut = false;
+    return cfg;
+  }
+  // Steps both controllers at x, keeps the largest |u_ric - u_cond|_inf / (1 + |u_cond|_inf)
+  // in `worst`, and moves x on with the condensing controller's command. False when either
+  // step updates no plan.
+  bool step(const Rk4<typename C::Model>& plant) {
+    if (!planUpdated(ric.step(x)) || !planUpdated(cond.step(x))) return false;
+    const typename C::Input u = cond.command();
+    worst = std::max(worst, (ric.command() - u).template lpNorm<Eigen::Infinity>() /
+                                (1.0 + u.template lpNorm<Eigen::Infinity>()));
+    typename C::State xn;
+    plant.integrate(x, u, xn);
+    x = xn;
+    return true;
+  }
+  C ric, cond;
+  typename C::State x;
+  double worst = 0.0;
+};
+
 // The Riccati shortcut (RtiSettings::riccati_shortcut, the default) against condensing every
 // step: the quad with both pairs holding a hover near the start (nothing active: Riccati steps),
 // then flying the hover-to-hover (thrust-rate bounds and FoV rows active: Riccati steps that
@@ -219,14 +252,8 @@ TEST(ClosedLoop, TheRiccatiShortcutGivesTheCondensedCommands) {
   cfg.dt = 0.1;
   cfg.cameras = cameras(kMargin);
   cfg.pairs = {{0}, {1}};
-  C::Config cfg_cond = cfg;
-  cfg_cond.rti.riccati_shortcut = false;
-  C ric(cfg), cond(cfg_cond);
-  Gtmr<4>::Thrusts g;
-  ric.model().hoverThrusts(quatIdentity(), g);
-  C::State x = Gtmr<4>::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
-  ric.reset(x);
-  cond.reset(x);
+  RiccatiAndCondensed<C> pair(cfg);
+  C &ric = pair.ric, &cond = pair.cond;
   const Eigen::Vector3d markers[2] = {kWall, kGround};
   for (int j = 0; j < 2; ++j) {
     ric.setFeatureWorld(j, markers[j]);
@@ -234,7 +261,6 @@ TEST(ClosedLoop, TheRiccatiShortcutGivesTheCondensedCommands) {
   }
   const Rk4<Gtmr<4>> plant(ric.model(), 0.002, 1);
   int riccati = 0, held = 0, fallback = 0, active = 0;
-  double worst = 0.0;
   for (int step = 0; step < 2500; ++step) {
     ReferencePoint ref;
     ref.p = step < 1000 ? Eigen::Vector3d(0.2, 0.1, 1.1) : kTarget;
@@ -242,20 +268,14 @@ TEST(ClosedLoop, TheRiccatiShortcutGivesTheCondensedCommands) {
       ric.setReference(k, ref);
       cond.setReference(k, ref);
     }
-    ASSERT_TRUE(planUpdated(ric.step(x))) << step;
-    ASSERT_TRUE(planUpdated(cond.step(x))) << step;
+    ASSERT_TRUE(pair.step(plant)) << step;
     const RtiInfo& info = ric.info().rti;
     riccati += info.riccati_step;
     held += info.riccati_step && (info.riccati_rows > 0 || info.riccati_changes > 0);
     fallback += info.riccati_fallback;
     active += cond.solver().core().hardWorkingSetEmpty() ? 0 : 1;
-    const C::Input u = cond.command();
-    worst = std::max(
-        worst, (ric.command() - u).lpNorm<Eigen::Infinity>() / (1.0 + u.lpNorm<Eigen::Infinity>()));
-    C::State xn;
-    plant.integrate(x, u, xn);
-    x = xn;
   }
+  const double worst = pair.worst;
   EXPECT_GT(riccati, 500);
   EXPECT_GT(fallback, 0);
   EXPECT_GT(active, 500);
@@ -274,14 +294,8 @@ TEST(ClosedLoop, HeldWorkingSetsGiveTheCondensedCommands) {
   C::Config cfg;
   cfg.vehicle = presets::tiltedHexarotor();
   cfg.dt = 0.05;
-  C::Config cfg_cond = cfg;
-  cfg_cond.rti.riccati_shortcut = false;
-  C ric(cfg), cond(cfg_cond);
-  Gtmr<6>::Thrusts g;
-  ric.model().hoverThrusts(quatIdentity(), g);
-  C::State x = Gtmr<6>::makeState(Eigen::Vector3d(0, 0, 1), quatIdentity(), g);
-  ric.reset(x);
-  cond.reset(x);
+  RiccatiAndCondensed<C> pair(cfg);
+  C &ric = pair.ric, &cond = pair.cond;
   ReferencePoint ref;
   ref.p = Eigen::Vector3d(0.0, 0.0, 1.0);
   ref.q = quatExp(Eigen::Vector3d(30.0 * kDeg, 0.0, 0.0));
@@ -291,22 +305,15 @@ TEST(ClosedLoop, HeldWorkingSetsGiveTheCondensedCommands) {
   }
   const Rk4<Gtmr<6>> plant(ric.model(), 0.002, 1);
   int held = 0, rows = 0;
-  double worst = 0.0;
   for (int step = 0; step < 1500; ++step) {
-    ASSERT_TRUE(planUpdated(ric.step(x))) << step;
-    ASSERT_TRUE(planUpdated(cond.step(x))) << step;
+    ASSERT_TRUE(pair.step(plant)) << step;
     const RtiInfo& info = ric.info().rti;
     if (info.riccati_step && info.riccati_rows > 0) {
       ++held;
       rows = std::max(rows, info.riccati_rows);
     }
-    const C::Input u = cond.command();
-    worst = std::max(
-        worst, (ric.command() - u).lpNorm<Eigen::Infinity>() / (1.0 + u.lpNorm<Eigen::Infinity>()));
-    C::State xn;
-    plant.integrate(x, u, xn);
-    x = xn;
   }
+  const double worst = pair.worst;
   EXPECT_GT(held, 300);
   EXPECT_LT(worst, 1e-6);
   std::printf(

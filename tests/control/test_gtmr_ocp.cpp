@@ -173,18 +173,12 @@ TEST(GtmrOcp, HexaThreePairsJacobiansMatchCentralDifferences) {
   checkJacobians(ocp, 23);
 }
 
-// The condensed rows of the GTMR problems against the dense products of the stage blocks:
-// row i of node k is Cx_k G_kj over the inputs of node j < k (G_kj = A_k-1 .. A_j+1 B_j) and
-// Cu_k at node k, scaled by row_scale (dropped rows zero). The motor-limited quad's
-// gamma-dependent rate rows have one entry each (the condensing's scaled copies), its thrust
-// rows are unit rows (copies), the FoV rows dense: every kind of row the forward sweep takes
-// apart. A random trajectory near hover, with gaps. Each row is zero beyond row_length (0 for a
-// dropped row, and only then); `shorter` counts the rows whose length is below their reach
-// (the FoV rows, which have no inputs of their own node).
+// A Condensing of the problem linearised on a random trajectory near hover, with gaps, and
+// condensed; null when either step fails.
 template <class Ocp>
-double condensedRowsWorst(const Ocp& ocp, unsigned seed, int& shorter) {
-  using Cond = Condensing<Ocp>;
-  constexpr int N = Ocp::kHorizon, nu = Ocp::kNu, ndx = Ocp::kNdx, nc = Ocp::kNc;
+std::unique_ptr<Condensing<Ocp>> condensedAtRandom(const Ocp& ocp, unsigned seed,
+                                                   double regularisation) {
+  constexpr int N = Ocp::kHorizon;
   std::mt19937 rng(seed);
   std::vector<typename Ocp::State> xs(N + 1);
   std::vector<typename Ocp::Input> us(N);
@@ -195,9 +189,25 @@ double condensedRowsWorst(const Ocp& ocp, unsigned seed, int& shorter) {
     if (k < N) us[k] = u;
   }
   const Rk4<typename Ocp::Model> rk4(ocp.model(), ocp.dt(), ocp.substeps());
-  auto cond = std::make_unique<Cond>();
-  if (!std::isfinite(cond->linearize(ocp, rk4, xs, us, ps, 0.0)) || !cond->condense())
-    return std::numeric_limits<double>::infinity();
+  auto cond = std::make_unique<Condensing<Ocp>>();
+  if (!std::isfinite(cond->linearize(ocp, rk4, xs, us, ps, regularisation)) || !cond->condense())
+    return nullptr;
+  return cond;
+}
+
+// The condensed rows of the GTMR problems against the dense products of the stage blocks:
+// row i of node k is Cx_k G_kj over the inputs of node j < k (G_kj = A_k-1 .. A_j+1 B_j) and
+// Cu_k at node k, scaled by row_scale (dropped rows zero). The motor-limited quad's
+// gamma-dependent rate rows have one entry each (the condensing's scaled copies), its thrust
+// rows are unit rows (copies), the FoV rows dense: every kind of row the forward sweep takes
+// apart. A random trajectory near hover, with gaps. Each row is zero beyond row_length (0 for a
+// dropped row, and only then); `shorter` counts the rows whose length is below their reach
+// (the FoV rows, which have no inputs of their own node).
+template <class Ocp>
+double condensedRowsWorst(const Ocp& ocp, unsigned seed, int& shorter) {
+  constexpr int N = Ocp::kHorizon, nu = Ocp::kNu, ndx = Ocp::kNdx, nc = Ocp::kNc;
+  const auto cond = condensedAtRandom(ocp, seed, 0.0);
+  if (!cond) return std::numeric_limits<double>::infinity();
   double worst = 0.0;
   for (int k = 0; k <= N; ++k) {
     // G = [G_k0 .. G_k,k-1] (ndx x k nu), by the recursion G_k+1 = [A_k G_k, B_k].
@@ -257,22 +267,10 @@ TEST(GtmrOcp, CondensedRowsEqualTheDenseProducts) {
 // hover, with gaps.
 template <class Ocp>
 double costToGoWorst(const Ocp& ocp, unsigned seed) {
-  using Cond = Condensing<Ocp>;
-  constexpr int N = Ocp::kHorizon, nu = Ocp::kNu, ndx = Ocp::kNdx, nz = ndx + nu;
+  constexpr int N = Ocp::kHorizon, nu = Ocp::kNu, ndx = Ocp::kNdx;
   static_assert(Ocp::Model::kIntegratedInputs == nu, "the GTMR's thrusts integrate the inputs");
-  std::mt19937 rng(seed);
-  std::vector<typename Ocp::State> xs(N + 1);
-  std::vector<typename Ocp::Input> us(N);
-  std::vector<typename Ocp::Param> ps(N + 1);
-  for (int k = 0; k <= N; ++k) {
-    typename Ocp::Input u;
-    randomPoint(rng, ocp, xs[k], u, ps[k]);
-    if (k < N) us[k] = u;
-  }
-  const Rk4<typename Ocp::Model> rk4(ocp.model(), ocp.dt(), ocp.substeps());
-  auto cond = std::make_unique<Cond>();
-  if (!std::isfinite(cond->linearize(ocp, rk4, xs, us, ps, 1e-6)) || !cond->condense())
-    return std::numeric_limits<double>::infinity();
+  const auto cond = condensedAtRandom(ocp, seed, 1e-6);
+  if (!cond) return std::numeric_limits<double>::infinity();
   double worst = 0.0;
   Eigen::MatrixXd next = cond->node(N).K.topLeftCorner(ndx, ndx);
   for (int k = N - 1; k >= 0; --k) {
@@ -296,7 +294,6 @@ double costToGoWorst(const Ocp& ocp, unsigned seed) {
     worst = std::max(worst, relErr(n.K.topLeftCorner(ndx, ndx), P));
     worst = std::max(worst, relErr(n.Ft, Ft));
     next = n.K.topLeftCorner(ndx, ndx);
-    static_assert(nz == Cond::kNz);
   }
   return worst;
 }
