@@ -745,9 +745,9 @@ class Condensing {
     constexpr int kDense = kDenseRows;
     Mat<kNz, kNdx> Xt;  // ABt P
     double* K = n.K.data();
+    const Vec<kIntegrated> a = integratedA(n), b = integratedB(n);
     detail::gemmNN(kNz, kNdx, kDense, n.AB.data(), kNz, P, kNz, Xt.data(), kNz, false);
     if constexpr (kIntegrated > 0) {
-      const Vec<kIntegrated> a = integratedA(n), b = integratedB(n);
       for (int c = 0; c < kNdx; ++c) {
         const Eigen::Map<const Vec<kIntegrated>> p(P + c * kNz + kDense);
         Xt.col(c).template segment<kIntegrated>(kDense) += a.cwiseProduct(p);
@@ -761,13 +761,13 @@ class Condensing {
       detail::gemmNTAdd(kNz, kNu, kDense, Xt.data(), kNz, n.AB.data() + kNdx, kNz,
                         n.Z.data() + kNdx * kNz, K + kNdx * kNz, kNz);
     }
-    for (int i = kDense; i < kNdx; ++i) {
-      const double a = n.AB(i, i), b = n.AB(i, i + kNu);
+    for (int j = 0; j < kIntegrated; ++j) {
+      const int i = kDense + j;
       if (full)
-        n.K.col(i) += a * Xt.col(i);
+        n.K.col(i) += a(j) * Xt.col(i);
       else
-        n.K.col(i).template head<kNdx>() += a * Xt.col(i).template head<kNdx>();
-      n.K.col(i + kNu) += b * Xt.col(i);
+        n.K.col(i).template head<kNdx>() += a(j) * Xt.col(i).template head<kNdx>();
+      n.K.col(i + kNu) += b(j) * Xt.col(i);
     }
   }
 
@@ -887,9 +887,11 @@ class Condensing {
       detail::gemmNN(cols, kNu, kNdx, z, R, n.Ft.data(), kNdx, z + kNdx * R, R, true);
       double* zn = zw_[k + 1].data() + j0;  // dx_k+1' = z ABt, the integrated columns by hand
       detail::gemmNN(cols, kDenseRows, kNz, z, R, n.AB.data(), kNz, zn, R, false);
-      for (int i = kDenseRows; i < kNdx; ++i) {
-        const double a = n.AB(i, i), b = n.AB(i, i + kNu);
-        for (int j = 0; j < cols; ++j) zn[i * R + j] = a * z[i * R + j] + b * z[(i + kNu) * R + j];
+      const Vec<kIntegrated> a = integratedA(n), b = integratedB(n);
+      for (int l = 0; l < kIntegrated; ++l) {
+        const int i = kDenseRows + l;
+        for (int j = 0; j < cols; ++j)
+          zn[i * R + j] = a(l) * z[i * R + j] + b(l) * z[(i + kNu) * R + j];
       }
     }
   }
