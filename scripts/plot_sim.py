@@ -172,7 +172,18 @@ def solve_hist(c, s, out):
     hi = np.percentile(t_ms, 99.9) if len(t_ms) else 1.0
     bins = np.linspace(0.0, max(hi, 1e-3), 60)
     w = np.full(len(t_ms), 100.0 / max(len(t_ms), 1))
-    ax.hist(np.clip(t_ms, 0, bins[-1]), bins=bins, weights=w, color="tab:blue")
+    clipped = np.clip(t_ms, 0, bins[-1])
+    kinds = c.get("step_kind")
+    if kinds is not None and kinds.dtype.kind in "US" and not np.all(kinds == "none"):
+        # Stacked by the NMPC's kind of step (core/status.hpp, StepKind).
+        names = [k for k in ("riccati", "held", "fallback", "qp") if np.any(kinds == k)]
+        colors = {"riccati": "tab:green", "held": "tab:blue", "fallback": "tab:red",
+                  "qp": "tab:orange"}
+        ax.hist([clipped[kinds == k] for k in names], bins=bins,
+                weights=[w[kinds == k] for k in names], stacked=True, color=[colors[k] for k in names],
+                label=[f"{k} ({100.0 * np.mean(kinds == k):.1f} %)" for k in names])
+    else:
+        ax.hist(clipped, bins=bins, weights=w, color="tab:blue")
     p = s.get("solve_time_us", {})
     if p:
         for key, ls in (("p95", "--"), ("p99", ":")):

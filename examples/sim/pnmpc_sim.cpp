@@ -96,6 +96,13 @@ int main(int argc, char** argv) {
               << "  qp_failures            " << sum.qp_failures << " (softened steps "
               << sum.softened_steps << ", visibility-recovery steps " << sum.recovery_steps
               << ")\n";
+    for (int i = 0; i < static_cast<int>(sum.kinds.size()); ++i) {
+      const KindSummary& k = sum.kinds[static_cast<std::size_t>(i)];
+      std::cout << "  " << std::left << std::setw(9) << toString(kindAt(i)) << std::right
+                << " steps " << std::setw(6) << k.steps << "  solve_time_us p50 "
+                << k.solve_time_us.p50 << "  p95 " << k.solve_time_us.p95 << "  p99 "
+                << k.solve_time_us.p99 << "  max " << k.solve_time_us.max << "\n";
+    }
     for (std::size_t k = 0; k < sum.pairs.size(); ++k) {
       const PairSummary& p = sum.pairs[k];
       std::cout << "  pair " << k << ": reprojection px  Sigma_M " << p.reproj_paper.mean << " +- "

@@ -872,6 +872,7 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
   const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
   int riccati = 0, held = 0, changed = 0, fallback = 0, active = 0, declined = 0, largest = 0;
   int checked_free = 0, checked_held = 0, last_ws = 0, last_ws_small = 0, unsettled = 0;
+  int kinds[4] = {};  // by StepKind
   bool last_unsettled = false;
   double worst_u = 0.0, worst_kkt = 0.0, worst_y = 0.0, gap = 0.0;
   for (int i = 0; i < 120; ++i) {
@@ -915,6 +916,7 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
     held += with_ws;
     changed += info.riccati_step && info.riccati_changes > 0;
     fallback += info.riccati_fallback;
+    ++kinds[static_cast<int>(stepKind(info))];
     if (info.riccati_fallback) {
       EXPECT_EQ(info.dropped_rows, 2);  // node 0's rows, by the fallback's condensing
     }
@@ -943,6 +945,11 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
     x = xn;
   }
   EXPECT_GT(riccati, 20);
+  // stepKind() names the same classes.
+  EXPECT_EQ(kinds[static_cast<int>(StepKind::Riccati)], riccati - held);
+  EXPECT_EQ(kinds[static_cast<int>(StepKind::Held)], held);
+  EXPECT_EQ(kinds[static_cast<int>(StepKind::Fallback)], fallback);
+  EXPECT_EQ(kinds[static_cast<int>(StepKind::Qp)], 120 - riccati - fallback);
   EXPECT_GT(held, 3) << "Riccati steps should hold working sets on the detour";
   EXPECT_GT(changed, 2) << "and change them";
   EXPECT_GT(fallback, 0) << "the loop should fail the check at least once";
@@ -963,6 +970,52 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
       "%.1e, multipliers %.1e relative (%d + %d steps checked, gaps up to %.1e)\n",
       riccati, held, largest, changed, fallback, active, declined, kSmall, worst_u, worst_kkt,
       worst_y, checked_free, checked_held, gap);
+}
+
+// setRiccatiShortcut() switches the Riccati step off and on between steps: off, every step
+// condenses and gives the commands of a solver built without it; on again, the Riccati steps
+// resume.
+TEST(CoreRiccati, TheShortcutSwitchesOffAndOnBetweenSteps) {
+  const Problem prob;
+  RtiSettings s_ric, s_cond;
+  s_ric.shift = s_cond.shift = ShiftStrategy::DuplicateLast;
+  s_cond.riccati_shortcut = false;
+  RtiSolver<Problem> ric(prob, s_ric), cond(prob, s_cond);
+  setAllParams(ric, nearParam());
+  setAllParams(cond, nearParam());
+  State x = test::Unicycle::makeState(0, 0, 0, 0);
+  ric.initialize(x, Input::Zero());
+  cond.initialize(x, Input::Zero());
+  const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
+  int kinds[3][4] = {};  // phase (on, off, on again) by StepKind
+  double worst_u = 0.0;
+  for (int i = 0; i < 90; ++i) {
+    const int phase = i / 30;
+    if (i == 30) ric.setRiccatiShortcut(false);
+    if (i == 60) ric.setRiccatiShortcut(true);
+    ASSERT_EQ(ric.prepare(), Status::Solved) << i;
+    ASSERT_EQ(cond.prepare(), Status::Solved) << i;
+    Input u_ric, u_cond;
+    ASSERT_EQ(ric.feedback(x, u_ric), Status::Solved) << i;
+    ASSERT_EQ(cond.feedback(x, u_cond), Status::Solved) << i;
+    const StepKind k = stepKind(ric.info());
+    ++kinds[phase][static_cast<int>(k)];
+    if (phase == 1) {
+      EXPECT_FALSE(ric.info().prepare_riccati) << i;
+      worst_u = std::max(worst_u, (u_ric - u_cond).lpNorm<Eigen::Infinity>());
+    }
+    State xn;
+    plant.integrate(x, u_cond, xn);
+    x = xn;
+  }
+  const auto riccatiSteps = [&](int phase) {
+    return kinds[phase][static_cast<int>(StepKind::Riccati)] +
+           kinds[phase][static_cast<int>(StepKind::Held)];
+  };
+  EXPECT_GT(riccatiSteps(0), 20);
+  EXPECT_EQ(kinds[1][static_cast<int>(StepKind::Qp)], 30) << "off: every step condenses";
+  EXPECT_GT(riccatiSteps(2), 20);
+  EXPECT_LT(worst_u, 1e-9);
 }
 
 // The Riccati step's settings are checked at construction, by name.

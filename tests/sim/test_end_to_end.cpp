@@ -45,6 +45,7 @@ TEST(EndToEnd, BaselineRunProducesAConsistentSummaryAndLog) {
   // A 0.3 m sidestep keeps both markers in view even without perception awareness.
   EXPECT_LE(sum.fov_max_violation, 0.0);
   EXPECT_DOUBLE_EQ(sum.visible_fraction, 1.0);
+  EXPECT_TRUE(sum.kinds.empty());  // the baseline solves no QP: no step kinds
   ASSERT_EQ(sum.pairs.size(), 2u);
   for (const PairSummary& p : sum.pairs) {
     EXPECT_GT(p.reproj_paper.count, 500);
@@ -86,6 +87,14 @@ TEST(EndToEnd, NmpcShortScenarioKeepsBothFeaturesAndTheBounds) {
   EXPECT_EQ(sum.rate_bound_violation, 0.0);
   EXPECT_LT(sum.position_rmse, 0.3);
   EXPECT_GT(sum.solve_time_us.p50, 0.0);
+  // Every step has one kind; with the default riccati_shortcut most are Riccati steps.
+  ASSERT_EQ(sum.kinds.size(), std::size_t(kNumStepKinds));
+  long counted = 0;
+  for (const KindSummary& k : sum.kinds) counted += k.steps;
+  EXPECT_EQ(counted, sum.steps);
+  const long riccati =
+      sum.kinds[kindIndex(StepKind::Riccati)].steps + sum.kinds[kindIndex(StepKind::Held)].steps;
+  EXPECT_GT(riccati, sum.steps / 2);
 }
 
 // The scenario's controller.qp_start and riccati_* keys reach the controller's RtiSettings.

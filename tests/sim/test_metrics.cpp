@@ -64,6 +64,41 @@ TEST(Metrics, KnownAnswersOnASyntheticLog) {
                    1.0);
 }
 
+TEST(Metrics, StepKindsAreCountedAndTimedApart) {
+  // 100 steps: k % 4 picks the kind; kind i's steps take 10^i * (k + 1) us.
+  MetricsAccumulator acc(0);
+  for (int k = 0; k < 100; ++k) {
+    StepRecord r;
+    const int i = k % kNumStepKinds;
+    r.kind = kindAt(i);
+    r.solve_time_us = std::pow(10.0, i) * (k + 1);
+    acc.add(r);
+  }
+  StepRecord none;  // a step without a kind (a baseline's) is in no kind's count
+  none.solve_time_us = 1e9;
+  acc.add(none);
+  const Summary s = acc.summary(0, 0, 0, 0);
+  ASSERT_EQ(s.kinds.size(), std::size_t(kNumStepKinds));
+  for (int i = 0; i < kNumStepKinds; ++i) {
+    const KindSummary& ks = s.kinds[std::size_t(i)];
+    EXPECT_EQ(ks.steps, 25) << toString(kindAt(i));
+    // Kind i's steps are k = i, i + 4, ..., i + 96: nearest-rank p50 is the 13th, k = i + 48.
+    const double scale = std::pow(10.0, i);
+    EXPECT_DOUBLE_EQ(ks.solve_time_us.p50, scale * (i + 49)) << toString(kindAt(i));
+    EXPECT_DOUBLE_EQ(ks.solve_time_us.max, scale * (i + 97)) << toString(kindAt(i));
+  }
+  EXPECT_DOUBLE_EQ(s.solve_time_us.max, 1e9);
+  const nlohmann::json j = summaryJson(s);
+  ASSERT_TRUE(j.contains("step_kinds"));
+  EXPECT_EQ(j["step_kinds"]["held"]["steps"].get<long>(), 25);
+  EXPECT_DOUBLE_EQ(j["step_kinds"]["fallback"]["solve_time_us"]["max"].get<double>(), 1000.0 * 100);
+
+  MetricsAccumulator baseline(0);
+  baseline.add(none);
+  EXPECT_TRUE(baseline.summary(0, 0, 0, 0).kinds.empty());
+  EXPECT_FALSE(summaryJson(baseline.summary(0, 0, 0, 0)).contains("step_kinds"));
+}
+
 TEST(Metrics, FeatureBehindTheCameraIsAnInfiniteViolation) {
   MetricsAccumulator acc(1);
   StepRecord r;

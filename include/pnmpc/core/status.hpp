@@ -109,6 +109,35 @@ struct RtiInfo {
   double max_gap = 0.0;                   ///< largest shooting gap |Phi(x_k,u_k) ⊟ x_k+1|_inf
 };
 
+/// How an RTI step found its step, from its RtiInfo: the classes the benchmarks and pnmpc-sim
+/// count and time separately (their costs differ by up to 5x: docs/core.md, "Riccati step").
+enum class StepKind {
+  Qp,        ///< the condensed QP (no Riccati preparation), or no step at all (see status)
+  Riccati,   ///< the Riccati step with nothing active
+  Held,      ///< the Riccati step on a working set (held from the last step, or changed in it)
+  Fallback,  ///< a Riccati step that failed its KKT check: feedback() condensed and solved the QP
+};
+
+inline StepKind stepKind(const RtiInfo& i) noexcept {
+  if (i.riccati_step)
+    return i.riccati_rows > 0 || i.riccati_changes > 0 ? StepKind::Held : StepKind::Riccati;
+  return i.riccati_fallback ? StepKind::Fallback : StepKind::Qp;
+}
+
+inline const char* toString(StepKind k) noexcept {
+  switch (k) {
+    case StepKind::Qp:
+      return "qp";
+    case StepKind::Riccati:
+      return "riccati";
+    case StepKind::Held:
+      return "held";
+    case StepKind::Fallback:
+      return "fallback";
+  }
+  return "unknown";
+}
+
 /// Statistics of the last SqpSolver::solve().
 struct SqpInfo {
   SqpStatus status = SqpStatus::MaxIterations;

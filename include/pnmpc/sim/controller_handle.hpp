@@ -4,8 +4,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "pnmpc/core/so3.hpp"
+#include "pnmpc/core/status.hpp"
 
 namespace pnmpc::sim {
 
@@ -30,6 +32,7 @@ struct StepReport {
   double feedback_time_us = 0.0;  ///< measurement-to-command latency
   int qp_iterations = 0;
   double slack_total = 0.0;
+  std::optional<StepKind> kind;  ///< how the NMPC found its step (none for the baseline)
 };
 
 /// Invariant: sizes (rotors, pairs, horizon) are fixed for the lifetime of the handle; states

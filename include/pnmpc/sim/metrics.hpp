@@ -3,10 +3,14 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "pnmpc/core/status.hpp"
 
 namespace pnmpc::sim {
 
@@ -25,7 +29,8 @@ struct StepRecord {
   double solve_time_us = 0.0;
   bool failure = false;
   bool softened = false;
-  bool recovering = false;  ///< a pair's visibility was being recovered (funnel)
+  bool recovering = false;       ///< a pair's visibility was being recovered (funnel)
+  std::optional<StepKind> kind;  ///< the NMPC's kind of step (none for the baseline)
   std::vector<PairRecord> pairs;
 };
 
@@ -39,6 +44,18 @@ struct MeanStd {
 struct Percentiles {
   double p50 = 0.0, p95 = 0.0, p99 = 0.0, max = 0.0;
 };
+
+/// The steps of one StepKind: how many, and their solve times.
+struct KindSummary {
+  long steps = 0;
+  Percentiles solve_time_us;
+};
+
+/// Index of a StepKind in Summary::kinds.
+constexpr int kNumStepKinds = 4;
+constexpr int kindIndex(StepKind k) noexcept { return static_cast<int>(k); }
+constexpr StepKind kindAt(int i) noexcept { return static_cast<StepKind>(i); }
+static_assert(kindIndex(StepKind::Fallback) == kNumStepKinds - 1, "a StepKind without a slot");
 
 struct PairSummary {
   double fov_max_violation = -std::numeric_limits<double>::infinity();
@@ -58,6 +75,8 @@ struct Summary {
   long qp_failures = 0;
   long softened_steps = 0;
   long recovery_steps = 0;  ///< steps with a pair in visibility recovery
+  /// Per StepKind (kindIndex): empty when no step reported a kind (the baseline).
+  std::vector<KindSummary> kinds;
   std::vector<PairSummary> pairs;
 };
 
@@ -70,6 +89,16 @@ inline double percentile(std::vector<double>& v, double q) {
   return v[k - 1];
 }
 
+/// p50, p95, p99 and the largest of v (sorted in place; all 0 when v is empty).
+inline Percentiles percentiles(std::vector<double>& v) {
+  Percentiles p;
+  p.p50 = percentile(v, 0.50);
+  p.p95 = percentile(v, 0.95);
+  p.p99 = percentile(v, 0.99);
+  p.max = v.empty() ? 0.0 : v.back();
+  return p;
+}
+
 /// Invariant: every added record has the same number of pairs.
 class MetricsAccumulator {
  public:
@@ -79,6 +108,7 @@ class MetricsAccumulator {
     ++steps_;
     sq_pos_ += r.position_error * r.position_error;
     times_.push_back(r.solve_time_us);
+    if (r.kind) kind_times_[kindIndex(*r.kind)].push_back(r.solve_time_us);
     failures_ += r.failure ? 1 : 0;
     softened_ += r.softened ? 1 : 0;
     recovering_ += r.recovering ? 1 : 0;
@@ -103,10 +133,18 @@ class MetricsAccumulator {
     s.rate_violation_steps = rate_steps;
     s.position_rmse = steps_ > 0 ? std::sqrt(sq_pos_ / static_cast<double>(steps_)) : 0.0;
     std::vector<double> t = times_;
-    s.solve_time_us.p50 = percentile(t, 0.50);
-    s.solve_time_us.p95 = percentile(t, 0.95);
-    s.solve_time_us.p99 = percentile(t, 0.99);
-    s.solve_time_us.max = t.empty() ? 0.0 : t.back();
+    s.solve_time_us = percentiles(t);
+    const bool any_kind = std::any_of(kind_times_.begin(), kind_times_.end(),
+                                      [](const std::vector<double>& v) { return !v.empty(); });
+    if (any_kind) {
+      for (const std::vector<double>& v : kind_times_) {
+        KindSummary k;
+        k.steps = static_cast<long>(v.size());
+        t = v;
+        k.solve_time_us = percentiles(t);
+        s.kinds.push_back(k);
+      }
+    }
     s.qp_failures = failures_;
     s.softened_steps = softened_;
     s.recovery_steps = recovering_;
@@ -157,6 +195,7 @@ class MetricsAccumulator {
   long steps_ = 0, failures_ = 0, softened_ = 0, recovering_ = 0;
   double sq_pos_ = 0.0;
   std::vector<double> times_;
+  std::array<std::vector<double>, kNumStepKinds> kind_times_;
 };
 
 }  // namespace pnmpc::sim

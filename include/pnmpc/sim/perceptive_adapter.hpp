@@ -97,6 +97,7 @@ class PerceptiveAdapter final : public ControllerHandle {
     r.feedback_time_us = info.feedback_time_us;
     r.qp_iterations = info.qp_iterations;
     r.slack_total = info.slack_total;
+    r.kind = stepKind(info.rti);
     return r;
   }
 

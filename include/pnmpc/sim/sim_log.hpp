@@ -63,7 +63,8 @@ class SimLog {
       add(p + "marker_", xyz);
       add(p + "marker_est_", xyz);
     }
-    for (const char* k : {"status", "failure", "softened", "solve_us", "feedback_us", "qp_iter"})
+    for (const char* k :
+         {"status", "failure", "softened", "solve_us", "feedback_us", "qp_iter", "step_kind"})
       c.push_back(k);
     for (std::size_t i = 0; i < c.size(); ++i) *out_ << (i ? "," : "") << c[i];
     *out_ << "\n" << std::setprecision(9);
@@ -103,7 +104,8 @@ class SimLog {
     o << "," << s.report.status << "," << int(s.report.failure) << "," << int(s.report.softened);
     num(s.report.solve_time_us);
     num(s.report.feedback_time_us);
-    o << "," << s.report.qp_iterations << "\n";
+    o << "," << s.report.qp_iterations << "," << (s.report.kind ? toString(*s.report.kind) : "none")
+      << "\n";
   }
 
  private:
@@ -121,6 +123,9 @@ class SimLog {
 namespace detail {
 inline nlohmann::json finiteOrNull(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+inline nlohmann::json percentilesJson(const Percentiles& p) {
+  return {{"p50", p.p50}, {"p95", p.p95}, {"p99", p.p99}, {"max", p.max}};
 }
 inline nlohmann::json meanStd(const MeanStd& m) {
   return {{"mean", finiteOrNull(m.mean)}, {"std", finiteOrNull(m.std)}, {"samples", m.count}};
@@ -140,13 +145,19 @@ inline nlohmann::json summaryJson(const Summary& s) {
   j["thrust_violation_steps"] = s.thrust_violation_steps;
   j["rate_violation_steps"] = s.rate_violation_steps;
   j["position_rmse"] = s.position_rmse;
-  j["solve_time_us"] = {{"p50", s.solve_time_us.p50},
-                        {"p95", s.solve_time_us.p95},
-                        {"p99", s.solve_time_us.p99},
-                        {"max", s.solve_time_us.max}};
+  j["solve_time_us"] = detail::percentilesJson(s.solve_time_us);
   j["qp_failures"] = s.qp_failures;
   j["softened_steps"] = s.softened_steps;
   j["recovery_steps"] = s.recovery_steps;
+  if (!s.kinds.empty()) {
+    nlohmann::json k = nlohmann::json::object();
+    for (int i = 0; i < kNumStepKinds; ++i) {
+      const KindSummary& ks = s.kinds[static_cast<std::size_t>(i)];
+      k[toString(kindAt(i))] = {{"steps", ks.steps},
+                                {"solve_time_us", detail::percentilesJson(ks.solve_time_us)}};
+    }
+    j["step_kinds"] = k;
+  }
   j["features"] = nlohmann::json::array();
   for (const PairSummary& p : s.pairs) {
     j["features"].push_back({{"fov_max_violation", finiteOrNull(p.fov_max_violation)},

@@ -208,6 +208,7 @@ class Simulator {
       rec.failure = rep.failure;
       rec.softened = rep.softened;
       rec.recovering = rep.recovering;
+      rec.kind = rep.kind;
       std::vector<PairLog> pl(P);
       for (int j = 0; j < P; ++j) {
         const SimPair& pr = s_.pairs[j];
