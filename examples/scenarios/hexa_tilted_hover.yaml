@@ -52,6 +52,11 @@ controller:
   type: nmpc
   horizon: 20
   dt: 0.05
+  # While tilted, the thrust bounds come and go along the horizon: with the default 4 working-set
+  # changes a Riccati step may make, 10 % of the steps failed their check and fell back to the
+  # QP (the slowest steps, about 2.5x a held one) and 19 % condensed after a QP with more
+  # changes; 16 cuts both (docs/results.md, scenario 3).
+  riccati_max_changes: 16
   weights:
     position: [30, 30, 30]
     attitude: [5, 5, 5]

@@ -103,6 +103,14 @@ int main(int argc, char** argv) {
                 << k.solve_time_us.p50 << "  p95 " << k.solve_time_us.p95 << "  p99 "
                 << k.solve_time_us.p99 << "  max " << k.solve_time_us.max << "\n";
     }
+    if (!sum.declines.empty()) {
+      std::cout << "  condensed because     ";
+      for (int i = 1; i < kNumDeclines; ++i)
+        if (sum.declines[static_cast<std::size_t>(i)] > 0)
+          std::cout << " " << toString(declineAt(i)) << " "
+                    << sum.declines[static_cast<std::size_t>(i)];
+      std::cout << "\n";
+    }
     for (std::size_t k = 0; k < sum.pairs.size(); ++k) {
       const PairSummary& p = sum.pairs[k];
       std::cout << "  pair " << k << ": reprojection px  Sigma_M " << p.reproj_paper.mean << " +- "

@@ -873,7 +873,7 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
   int riccati = 0, held = 0, changed = 0, fallback = 0, active = 0, declined = 0, largest = 0;
   int checked_free = 0, checked_held = 0, last_ws = 0, last_ws_small = 0, unsettled = 0;
   int kinds[4] = {};  // by StepKind
-  bool last_unsettled = false;
+  bool last_unsettled = false, last_small_candidate = false;
   double worst_u = 0.0, worst_kkt = 0.0, worst_y = 0.0, gap = 0.0;
   for (int i = 0; i < 120; ++i) {
     if (i == 60) {
@@ -886,8 +886,15 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
     ASSERT_EQ(cond.prepare(), Status::Solved) << i;
     ASSERT_EQ(small.prepare(), Status::Solved) << i;
     EXPECT_FALSE(cond.info().prepare_riccati);
+    EXPECT_EQ(cond.info().riccati_decline, RiccatiDecline::Off);
+    if (ric.info().prepare_riccati) {
+      EXPECT_EQ(ric.info().riccati_decline, RiccatiDecline::None);
+    }
     if (i > 0 && last_ws_small > kSmall) {
       EXPECT_FALSE(small.info().prepare_riccati) << i << ": a working set over the cap condenses";
+      EXPECT_EQ(small.info().riccati_decline,
+                last_small_candidate ? RiccatiDecline::MaxRows : RiccatiDecline::LastStep)
+          << i;
       ++declined;
     }
     if (ric.info().prepare_riccati) {
@@ -895,6 +902,7 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
     }
     if (last_unsettled) {
       EXPECT_FALSE(ric.info().prepare_riccati) << i << ": after a QP with many changes, condense";
+      EXPECT_EQ(ric.info().riccati_decline, RiccatiDecline::LastStep) << i;
       ++unsettled;
     }
     const std::vector<State> xs = ric.states();
@@ -905,6 +913,8 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
     ASSERT_EQ(small.feedback(x, u_small), Status::Solved) << i;
     worst_u = std::max(worst_u, (u_small - u_cond).lpNorm<Eigen::Infinity>());
     last_ws_small = static_cast<int>((small.core().qp().workingSet().array() != 0).count());
+    last_small_candidate =
+        small.info().riccati_step || small.info().qp_iterations <= s_small.riccati_max_changes;
     if (small.info().riccati_step) {
       EXPECT_LE(last_ws_small, kSmall) << i << ": a Riccati step holds at most riccati_max_rows";
     }
@@ -1002,6 +1012,7 @@ TEST(CoreRiccati, TheShortcutSwitchesOffAndOnBetweenSteps) {
     ++kinds[phase][static_cast<int>(k)];
     if (phase == 1) {
       EXPECT_FALSE(ric.info().prepare_riccati) << i;
+      EXPECT_EQ(ric.info().riccati_decline, RiccatiDecline::Off) << i;
       worst_u = std::max(worst_u, (u_ric - u_cond).lpNorm<Eigen::Infinity>());
     }
     State xn;
@@ -1064,6 +1075,9 @@ TEST(CoreRiccati, ASemidefiniteHessianGoesToTheQp) {
   for (int i = 0; i < 5; ++i) {
     ASSERT_EQ(rti.prepare(), Status::Solved) << i;
     EXPECT_FALSE(rti.info().prepare_riccati) << i;
+    // The first preparation has no last step to follow; the others fail at the pivots.
+    EXPECT_EQ(rti.info().riccati_decline, i == 0 ? RiccatiDecline::LastStep : RiccatiDecline::Pivot)
+        << i;
     Input u;
     ASSERT_EQ(rti.feedback(x, u), Status::Solved) << i;
     EXPECT_TRUE(rti.core().hardWorkingSetEmpty()) << i;

@@ -72,6 +72,7 @@ TEST(Metrics, StepKindsAreCountedAndTimedApart) {
     const int i = k % kNumStepKinds;
     r.kind = kindAt(i);
     r.solve_time_us = std::pow(10.0, i) * (k + 1);
+    r.decline = k % 8 == 0 ? RiccatiDecline::LastStep : RiccatiDecline::MaxRows;
     acc.add(r);
   }
   StepRecord none;  // a step without a kind (a baseline's) is in no kind's count
@@ -88,10 +89,17 @@ TEST(Metrics, StepKindsAreCountedAndTimedApart) {
     EXPECT_DOUBLE_EQ(ks.solve_time_us.max, scale * (i + 97)) << toString(kindAt(i));
   }
   EXPECT_DOUBLE_EQ(s.solve_time_us.max, 1e9);
+  // Declines are counted on the qp steps only (k % 4 == 0): half of them k % 8 == 0.
+  ASSERT_EQ(s.declines.size(), std::size_t(kNumDeclines));
+  EXPECT_EQ(s.declines[std::size_t(RiccatiDecline::LastStep)], 13);
+  EXPECT_EQ(s.declines[std::size_t(RiccatiDecline::MaxRows)], 12);
+  EXPECT_EQ(s.declines[std::size_t(RiccatiDecline::Pivot)], 0);
   const nlohmann::json j = summaryJson(s);
   ASSERT_TRUE(j.contains("step_kinds"));
   EXPECT_EQ(j["step_kinds"]["held"]["steps"].get<long>(), 25);
   EXPECT_DOUBLE_EQ(j["step_kinds"]["fallback"]["solve_time_us"]["max"].get<double>(), 1000.0 * 100);
+  EXPECT_EQ(j["riccati_declines"]["max_rows"].get<long>(), 12);
+  EXPECT_FALSE(j["riccati_declines"].contains("none"));
 
   MetricsAccumulator baseline(0);
   baseline.add(none);

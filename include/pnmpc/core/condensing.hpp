@@ -48,6 +48,7 @@
 #include "pnmpc/core/integrator.hpp"
 #include "pnmpc/core/kernels.hpp"
 #include "pnmpc/core/ocp.hpp"
+#include "pnmpc/core/status.hpp"
 
 namespace pnmpc {
 namespace detail {
@@ -573,30 +574,31 @@ class Condensing {
   /// (m x m, positive definite when the entries are independent). Here: D in the sparse
   /// variables (per node zw_: for each entry, a backward sweep of the recursion's vector part
   /// from the entry's unit term and a roll-out from dx_0 = 0 without gaps, all entries at once),
-  /// M and its Cholesky factor. Returns false, for the condensed QP to take the step, with more
-  /// than kRiccatiRows entries, with a row of node 0 without inputs (condense() drops it), or
-  /// when a pivot of M's Cholesky is at most 1e-9 of its diagonal entry (entries nearly
-  /// dependent). active: ws's number of entries (0: nothing to read).
+  /// M and its Cholesky factor. Returns why not (RiccatiDecline::None: it did), for the condensed
+  /// QP to take the step: MaxRows with more than kRiccatiRows entries, NodeZeroRow with a row of
+  /// node 0 without inputs (condense() drops it), Dependent when a pivot of M's Cholesky is at
+  /// most 1e-9 of its diagonal entry (entries nearly dependent). active: ws's number of entries
+  /// (0: nothing to read).
   template <class WS>
-  bool riccatiWorkingSet(const WS& ws, int active) noexcept {
+  RiccatiDecline riccatiWorkingSet(const WS& ws, int active) noexcept {
     clearWs();
-    if (active == 0) return true;
+    if (active == 0) return RiccatiDecline::None;
     for (int c = 0; c < kNv + kNg; ++c) {
       const int code = ws(c);
       if (code == 0) continue;
-      if (m_ == kRiccatiRows) return clearWs();
+      if (m_ == kRiccatiRows) return declineWs(RiccatiDecline::MaxRows);
       const WsEntry e = entryOf(c, code);
       if constexpr (kNc > 0)
         if (e.kind == WsEntry::kStage && e.node == 0 &&
             !(nodes_[0].Cu.row(e.row).norm() > kDropTol))
-          return clearWs();
+          return declineWs(RiccatiDecline::NodeZeroRow);
       ws_[m_++] = e;
       in_ws_[c] = 1;
     }
-    if (m_ == 0) return true;
+    if (m_ == 0) return RiccatiDecline::None;
     sweep(0);
     for (int i = 0; i < m_; ++i) schurColumn(i);
-    return factorSchur() || clearWs();
+    return factorSchur() ? RiccatiDecline::None : declineWs(RiccatiDecline::Dependent);
   }
 
   /// Entries of the working set the Riccati step holds (0 after riccatiWorkingSet() declined).
@@ -1033,6 +1035,10 @@ class Condensing {
     for (int j = 0; j < m_; ++j) in_ws_[ws_[j].index] = 0;
     m_ = 0;
     return false;
+  }
+  RiccatiDecline declineWs(RiccatiDecline why) noexcept {
+    clearWs();
+    return why;
   }
 
   // Columns of row g that can be nonzero: the inputs of the nodes up to the row's own.

@@ -138,6 +138,7 @@ class RtiSolver {
     hot_ready_ = false;
     riccati_ready_ = false;
     info_.prepare_riccati = false;
+    info_.riccati_decline = RiccatiDecline::None;
     info_.riccati_rows = 0;
     Status st = Status::Solved;
     if (!core_.parametersFinite()) {
@@ -149,7 +150,7 @@ class RtiSolver {
       double cost = 0.0;
       if (!core_.linearize(cost)) {
         st = Status::LinearizationFailed;
-      } else if (shortcut_ && riccati_candidate_ && core_.prepareRiccati(riccati_max_rows_)) {
+      } else if ((info_.riccati_decline = prepareRiccatiStep()) == RiccatiDecline::None) {
         info_.objective = cost;
         info_.max_gap = maxGap();
         prepared_ = true;
@@ -258,6 +259,14 @@ class RtiSolver {
 
  private:
   using Clock = std::chrono::steady_clock;
+
+  // The Riccati step's preparation when the shortcut is on and the last step qualifies
+  // (RiccatiDecline::None), else why not.
+  RiccatiDecline prepareRiccatiStep() noexcept {
+    if (!shortcut_) return RiccatiDecline::Off;
+    if (!riccati_candidate_) return RiccatiDecline::LastStep;
+    return core_.prepareRiccati(riccati_max_rows_);
+  }
 
   static constexpr double kCappedIterateTolerance = Core::kCappedIterateTolerance;
 

@@ -200,15 +200,17 @@ class Shooting {
   bool condense() noexcept { return cond_.condense(); }
 
   /// Riccati recursion instead of the condensing (Condensing::riccati()), with the responses to
-  /// the hard QP's last working set (Condensing::riccatiWorkingSet()); false when that set has
-  /// more than max_rows entries (checked first: nothing is computed then), when
-  /// the condensed H would not be positive definite, when the working set's rows are nearly
-  /// dependent, or when something is not finite.
-  bool prepareRiccati(int max_rows) noexcept {
+  /// the hard QP's last working set (Condensing::riccatiWorkingSet()). Returns
+  /// RiccatiDecline::None when prepared, else why not: MaxRows when that set has more than
+  /// max_rows entries (checked first: nothing is computed then), Pivot when the condensed H
+  /// would not be positive definite or something is not finite, and riccatiWorkingSet()'s
+  /// NodeZeroRow or Dependent.
+  RiccatiDecline prepareRiccati(int max_rows) noexcept {
     const auto& ws = qp_.workingSet();
     const int active = static_cast<int>((ws.array() != 0).count());
-    if (active > std::min(max_rows, Cond::kRiccatiRows)) return false;
-    return cond_.riccati() && cond_.riccatiWorkingSet(ws, active);
+    if (active > std::min(max_rows, Cond::kRiccatiRows)) return RiccatiDecline::MaxRows;
+    if (!cond_.riccati()) return RiccatiDecline::Pivot;
+    return cond_.riccatiWorkingSet(ws, active);
   }
 
   /// The Riccati step for dx0 on that working set into du_, dx_, yb_ and yc_, kept when it

@@ -84,6 +84,38 @@ inline const char* toString(SqpStatus s) noexcept {
   return "Unknown";
 }
 
+/// Why prepare() condensed instead of preparing the Riccati step (RtiInfo::riccati_decline).
+enum class RiccatiDecline {
+  None,      ///< it prepared the Riccati step (RtiInfo::prepare_riccati), or it did not get there
+  Off,       ///< RtiSettings::riccati_shortcut is off (or always_soften is on)
+  LastStep,  ///< the last step's QP changed its working set more than riccati_max_changes
+             ///< times, or the last step failed (or there was none)
+  MaxRows,   ///< the working set has more than riccati_max_rows (or kRiccatiRows) entries
+  NodeZeroRow,  ///< it holds a row of node 0 that no input reaches (the condensing drops it)
+  Dependent,    ///< its entries are nearly dependent (a pivot of M's Cholesky)
+  Pivot,        ///< a pivot of the recursion: H not safely positive definite, or not finite
+};
+
+inline const char* toString(RiccatiDecline d) noexcept {
+  switch (d) {
+    case RiccatiDecline::None:
+      return "none";
+    case RiccatiDecline::Off:
+      return "off";
+    case RiccatiDecline::LastStep:
+      return "last_step";
+    case RiccatiDecline::MaxRows:
+      return "max_rows";
+    case RiccatiDecline::NodeZeroRow:
+      return "node_zero_row";
+    case RiccatiDecline::Dependent:
+      return "dependent";
+    case RiccatiDecline::Pivot:
+      return "pivot";
+  }
+  return "unknown";
+}
+
 /// Statistics of the last RTI step (prepare() + feedback()).
 struct RtiInfo {
   Status status = Status::NotPrepared;  ///< of the last call (prepare or feedback)
@@ -96,13 +128,14 @@ struct RtiInfo {
   double prepare_qp_time_us = 0.0;  ///< part of prepare_time_us in the QP (Hot, Factored)
   int dropped_rows = 0;             ///< rows with no input dependence (last condensing)
   bool prepare_riccati = false;     ///< prepare() ran the Riccati recursion (riccati_shortcut)
-  int riccati_rows = 0;             ///< bounds and rows the Riccati preparation held active
-  int riccati_changes = 0;          ///< working-set changes of the Riccati step (feedback)
-  bool riccati_step = false;        ///< the step is the Riccati step (its KKT checked), no QP
-  bool riccati_fallback = false;    ///< it failed its check: feedback() condensed
-  bool softened = false;            ///< the softened QP was solved and its step used
-  double slack_total = 0.0;  ///< sum of linearised row violations (problem units) if softened
-  double slack_max = 0.0;    ///< largest linearised row violation
+  RiccatiDecline riccati_decline = RiccatiDecline::None;  ///< else why it condensed
+  int riccati_rows = 0;           ///< bounds and rows the Riccati preparation held active
+  int riccati_changes = 0;        ///< working-set changes of the Riccati step (feedback)
+  bool riccati_step = false;      ///< the step is the Riccati step (its KKT checked), no QP
+  bool riccati_fallback = false;  ///< it failed its check: feedback() condensed
+  bool softened = false;          ///< the softened QP was solved and its step used
+  double slack_total = 0.0;       ///< sum of linearised row violations (problem units) if softened
+  double slack_max = 0.0;         ///< largest linearised row violation
   bool measurement_renormalized = false;  ///< x0 was projected onto the manifold
   double measurement_deviation = 0.0;     ///< |normalize(x0) - x0|_inf before projection
   double objective = 0.0;                 ///< cost of the linearisation point (before the step)

@@ -33,6 +33,7 @@ struct StepReport {
   int qp_iterations = 0;
   double slack_total = 0.0;
   std::optional<StepKind> kind;  ///< how the NMPC found its step (none for the baseline)
+  RiccatiDecline decline = RiccatiDecline::None;  ///< why it condensed (kind qp)
 };
 
 /// Invariant: sizes (rotors, pairs, horizon) are fixed for the lifetime of the handle; states

@@ -31,6 +31,7 @@ struct StepRecord {
   bool softened = false;
   bool recovering = false;       ///< a pair's visibility was being recovered (funnel)
   std::optional<StepKind> kind;  ///< the NMPC's kind of step (none for the baseline)
+  RiccatiDecline decline = RiccatiDecline::None;  ///< why it condensed
   std::vector<PairRecord> pairs;
 };
 
@@ -56,6 +57,10 @@ constexpr int kNumStepKinds = 4;
 constexpr int kindIndex(StepKind k) noexcept { return static_cast<int>(k); }
 constexpr StepKind kindAt(int i) noexcept { return static_cast<StepKind>(i); }
 static_assert(kindIndex(StepKind::Fallback) == kNumStepKinds - 1, "a StepKind without a slot");
+constexpr int kNumDeclines = 7;  ///< RiccatiDecline's values, None included
+static_assert(static_cast<int>(RiccatiDecline::Pivot) == kNumDeclines - 1,
+              "a RiccatiDecline without a slot");
+constexpr RiccatiDecline declineAt(int i) noexcept { return static_cast<RiccatiDecline>(i); }
 
 struct PairSummary {
   double fov_max_violation = -std::numeric_limits<double>::infinity();
@@ -77,6 +82,9 @@ struct Summary {
   long recovery_steps = 0;  ///< steps with a pair in visibility recovery
   /// Per StepKind (kindIndex): empty when no step reported a kind (the baseline).
   std::vector<KindSummary> kinds;
+  /// Steps that condensed (kind qp) by RiccatiDecline, index its value (None: not counted);
+  /// empty as kinds is.
+  std::vector<long> declines;
   std::vector<PairSummary> pairs;
 };
 
@@ -109,6 +117,7 @@ class MetricsAccumulator {
     sq_pos_ += r.position_error * r.position_error;
     times_.push_back(r.solve_time_us);
     if (r.kind) kind_times_[kindIndex(*r.kind)].push_back(r.solve_time_us);
+    if (r.kind == StepKind::Qp) ++declines_[static_cast<std::size_t>(r.decline)];
     failures_ += r.failure ? 1 : 0;
     softened_ += r.softened ? 1 : 0;
     recovering_ += r.recovering ? 1 : 0;
@@ -144,6 +153,7 @@ class MetricsAccumulator {
         k.solve_time_us = percentiles(t);
         s.kinds.push_back(k);
       }
+      s.declines.assign(declines_.begin(), declines_.end());
     }
     s.qp_failures = failures_;
     s.softened_steps = softened_;
@@ -196,6 +206,7 @@ class MetricsAccumulator {
   double sq_pos_ = 0.0;
   std::vector<double> times_;
   std::array<std::vector<double>, kNumStepKinds> kind_times_;
+  std::array<long, kNumDeclines> declines_{};
 };
 
 }  // namespace pnmpc::sim

@@ -98,6 +98,7 @@ class PerceptiveAdapter final : public ControllerHandle {
     r.qp_iterations = info.qp_iterations;
     r.slack_total = info.slack_total;
     r.kind = stepKind(info.rti);
+    r.decline = info.rti.riccati_decline;
     return r;
   }
 

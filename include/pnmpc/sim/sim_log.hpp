@@ -157,6 +157,10 @@ inline nlohmann::json summaryJson(const Summary& s) {
                                 {"solve_time_us", detail::percentilesJson(ks.solve_time_us)}};
     }
     j["step_kinds"] = k;
+    nlohmann::json d = nlohmann::json::object();
+    for (int i = 1; i < kNumDeclines; ++i)
+      d[toString(declineAt(i))] = s.declines[static_cast<std::size_t>(i)];
+    j["riccati_declines"] = d;
   }
   j["features"] = nlohmann::json::array();
   for (const PairSummary& p : s.pairs) {

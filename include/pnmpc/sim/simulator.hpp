@@ -209,6 +209,7 @@ class Simulator {
       rec.softened = rep.softened;
       rec.recovering = rep.recovering;
       rec.kind = rep.kind;
+      rec.decline = rep.decline;
       std::vector<PairLog> pl(P);
       for (int j = 0; j < P; ++j) {
         const SimPair& pr = s_.pairs[j];
