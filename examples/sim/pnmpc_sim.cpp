@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
     }
     if (!sum.declines.empty()) {
       std::cout << "  condensed because     ";
-      for (int i = 1; i < kNumDeclines; ++i)
+      for (int i = 1; i < pnmpc::kNumRiccatiDeclines; ++i)
         if (sum.declines[static_cast<std::size_t>(i)] > 0)
           std::cout << " " << toString(declineAt(i)) << " "
                     << sum.declines[static_cast<std::size_t>(i)];

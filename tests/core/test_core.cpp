@@ -872,7 +872,7 @@ TEST(CoreRiccati, StepsAreTheQpSolutionAndTheClosedLoopTheCondensedOne) {
   const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
   int riccati = 0, held = 0, changed = 0, fallback = 0, active = 0, declined = 0, largest = 0;
   int checked_free = 0, checked_held = 0, last_ws = 0, last_ws_small = 0, unsettled = 0;
-  int kinds[4] = {};  // by StepKind
+  int kinds[kNumStepKinds] = {};
   bool last_unsettled = false, last_small_candidate = false;
   double worst_u = 0.0, worst_kkt = 0.0, worst_y = 0.0, gap = 0.0;
   for (int i = 0; i < 120; ++i) {
@@ -997,7 +997,7 @@ TEST(CoreRiccati, TheShortcutSwitchesOffAndOnBetweenSteps) {
   ric.initialize(x, Input::Zero());
   cond.initialize(x, Input::Zero());
   const Rk4<test::Unicycle> plant(prob.model(), prob.dt(), prob.substeps());
-  int kinds[3][4] = {};  // phase (on, off, on again) by StepKind
+  int kinds[3][kNumStepKinds] = {};  // phase (on, off, on again) by StepKind
   double worst_u = 0.0;
   for (int i = 0; i < 90; ++i) {
     const int phase = i / 30;

@@ -90,7 +90,7 @@ TEST(Metrics, StepKindsAreCountedAndTimedApart) {
   }
   EXPECT_DOUBLE_EQ(s.solve_time_us.max, 1e9);
   // Declines are counted on the qp steps only (k % 4 == 0): half of them k % 8 == 0.
-  ASSERT_EQ(s.declines.size(), std::size_t(kNumDeclines));
+  ASSERT_EQ(s.declines.size(), std::size_t(kNumRiccatiDeclines));
   EXPECT_EQ(s.declines[std::size_t(RiccatiDecline::LastStep)], 13);
   EXPECT_EQ(s.declines[std::size_t(RiccatiDecline::MaxRows)], 12);
   EXPECT_EQ(s.declines[std::size_t(RiccatiDecline::Pivot)], 0);

@@ -95,6 +95,9 @@ enum class RiccatiDecline {
   Dependent,    ///< its entries are nearly dependent (a pivot of M's Cholesky)
   Pivot,        ///< a pivot of the recursion: H not safely positive definite, or not finite
 };
+constexpr int kNumRiccatiDeclines = 7;  ///< RiccatiDecline's values, None included
+static_assert(static_cast<int>(RiccatiDecline::Pivot) == kNumRiccatiDeclines - 1,
+              "kNumRiccatiDeclines counts every RiccatiDecline");
 
 inline const char* toString(RiccatiDecline d) noexcept {
   switch (d) {
@@ -150,6 +153,9 @@ enum class StepKind {
   Held,      ///< the Riccati step on a working set (held from the last step, or changed in it)
   Fallback,  ///< a Riccati step that failed its KKT check: feedback() condensed and solved the QP
 };
+constexpr int kNumStepKinds = 4;  ///< StepKind's values
+static_assert(static_cast<int>(StepKind::Fallback) == kNumStepKinds - 1,
+              "kNumStepKinds counts every StepKind");
 
 inline StepKind stepKind(const RtiInfo& i) noexcept {
   if (i.riccati_step)

@@ -52,14 +52,10 @@ struct KindSummary {
   Percentiles solve_time_us;
 };
 
-/// Index of a StepKind in Summary::kinds.
-constexpr int kNumStepKinds = 4;
+/// Index of a StepKind in Summary::kinds (kNumStepKinds of them, core/status.hpp), and of a
+/// RiccatiDecline in Summary::declines (kNumRiccatiDeclines).
 constexpr int kindIndex(StepKind k) noexcept { return static_cast<int>(k); }
 constexpr StepKind kindAt(int i) noexcept { return static_cast<StepKind>(i); }
-static_assert(kindIndex(StepKind::Fallback) == kNumStepKinds - 1, "a StepKind without a slot");
-constexpr int kNumDeclines = 7;  ///< RiccatiDecline's values, None included
-static_assert(static_cast<int>(RiccatiDecline::Pivot) == kNumDeclines - 1,
-              "a RiccatiDecline without a slot");
 constexpr RiccatiDecline declineAt(int i) noexcept { return static_cast<RiccatiDecline>(i); }
 
 struct PairSummary {
@@ -206,7 +202,7 @@ class MetricsAccumulator {
   double sq_pos_ = 0.0;
   std::vector<double> times_;
   std::array<std::vector<double>, kNumStepKinds> kind_times_;
-  std::array<long, kNumDeclines> declines_{};
+  std::array<long, kNumRiccatiDeclines> declines_{};
 };
 
 }  // namespace pnmpc::sim

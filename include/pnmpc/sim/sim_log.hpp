@@ -158,7 +158,7 @@ inline nlohmann::json summaryJson(const Summary& s) {
     }
     j["step_kinds"] = k;
     nlohmann::json d = nlohmann::json::object();
-    for (int i = 1; i < kNumDeclines; ++i)
+    for (int i = 1; i < kNumRiccatiDeclines; ++i)
       d[toString(declineAt(i))] = s.declines[static_cast<std::size_t>(i)];
     j["riccati_declines"] = d;
   }
